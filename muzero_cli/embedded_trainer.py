@@ -1,0 +1,252 @@
+"""`muzero train`: the whole loop in one process with an in-memory replay.
+
+Three threads share the two things that move: the replay buffer (under a lock) and the newest
+weights (swapped as one reference). The learner runs in the calling thread (torch, one
+intra-op thread); the actor thread plays and reanalyses (compiled search, GIL released); the
+evaluator thread plays greedy episodes with each weights snapshot it is handed."""
+
+from __future__ import annotations
+
+import csv
+import logging
+import queue
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from tqdm import tqdm
+
+from muzero_core.checkpoint import load_latest, save_checkpoint
+from muzero_core.config import MuZeroConfig, read_yaml, from_dict, save_config
+from muzero_core.inference import InferenceWeights
+from muzero_core.learner import Learner
+from muzero_core.loss import TERMS
+from muzero_core.networks import NetworkShape
+from muzero_core.replay_buffer import ReplayBuffer
+from muzero_core.search import params_from_config
+from muzero_core.self_play import SelfPlay, env_spaces, evaluate, reanalyse
+from muzero_cli.reward_plot import plot_rewards
+from muzero_cli.run_info import run_info
+
+log = logging.getLogger("muzero.train")
+
+METRICS_HEADER = ["step", "training_step", "wall_s", "lr", "total", *TERMS, "env_steps", "games",
+                  "replay_positions", "reanalysed_games", "steps_per_s"]
+LOG_INTERVAL = 10
+RUN_INFO_KEY = "run_info"
+
+
+@dataclass
+class _Shared:
+    weights: InferenceWeights
+    training_step: int
+    stop: bool = False
+    env_steps: int = 0
+    reanalysed_games: int = 0
+    error: BaseException | None = None
+
+
+def load_run_config(run_dir: Path) -> MuZeroConfig:
+    values = read_yaml(run_dir / "config.yaml")
+    values.pop(RUN_INFO_KEY, None)
+    return from_dict(values)
+
+
+class EmbeddedTrainer:
+    def __init__(self, config: MuZeroConfig, out_dir: Path, resume: bool = False,
+                 show_progress: bool = True) -> None:
+        self.config = config
+        self.out = out_dir
+        self.show_progress = show_progress
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.checkpoints = self.out / "checkpoints"
+        obs_dim, actions = env_spaces(config)
+        self.shape = NetworkShape.from_config(config, obs_dim, actions)
+        torch.set_num_threads(1)  # the other core runs the actor
+        self.learner = Learner(config, self.shape, config.seed)
+        self.replay = ReplayBuffer.from_config(config, obs_dim, actions)
+        self.lock = threading.Lock()
+        self.start_env_steps = 0
+        self.wall_offset = 0.0
+        if resume:
+            self._resume()
+        else:
+            save_config(config, self.out / "config.yaml", {RUN_INFO_KEY: run_info(config.seed)})
+            _write_header(self.out / "eval.csv", ["training_step", "reward"])
+            _write_header(self.out / "eval_details.csv",
+                          ["training_step", "wall_s", "mean", "min", "max", "episodes"])
+            _write_header(self.out / "metrics.csv", METRICS_HEADER)
+        self.shared = _Shared(self.learner.export(), self.learner.training_step,
+                              env_steps=self.start_env_steps)
+        self.eval_requests: queue.Queue[tuple[int, InferenceWeights] | None] = queue.Queue()
+        self.last_eval: float | None = None
+        self.best_eval: float | None = None
+
+    def _resume(self) -> None:
+        found = load_latest(self.checkpoints)
+        if found is None:
+            log.warning("no checkpoint in %s: starting from step 0", self.checkpoints)
+            return
+        state, arrays = found
+        self.learner.load_state_dict(state["learner"])
+        self.start_env_steps = int(state["env_steps"])
+        self.wall_offset = float(state["wall_s"])
+        if arrays is not None:
+            self.replay.load_state_arrays(arrays)
+        log.info("resumed at step %d (%d games in replay)", self.learner.step, self.replay.num_games)
+
+    # actor and evaluator threads ------------------------------------------------------------
+    def _actor(self) -> None:
+        try:
+            c = self.config
+            seed = c.seed * 1000 + self.learner.step + 1
+            play = SelfPlay(c, c.num_envs, seed)
+            params = params_from_config(c)
+            rng = np.random.default_rng(seed + 7)
+            ratio = c.reanalyze_fraction / max(1.0 - c.reanalyze_fraction, 1e-9)
+            played = reanalysed = 0
+            while not self.shared.stop:
+                if c.train_steps_per_env_step > 0 and self.shared.env_steps * \
+                        c.train_steps_per_env_step > self.learner.step + c.batch_size:
+                    time.sleep(0.001)  # the actor is ahead of the learner: wait for it
+                    continue
+                weights, step = self.shared.weights, self.shared.training_step
+                games = play.step(weights, step)
+                played += c.num_envs
+                self.shared.env_steps += c.num_envs
+                if games:
+                    with self.lock:
+                        for game in games:
+                            self.replay.add_game(game)
+                if c.reanalyze and reanalysed < ratio * played:
+                    with self.lock:
+                        picked = self.replay.stalest_game()
+                    if picked is not None:
+                        game_id, observations = picked
+                        policies, values, boot = reanalyse(weights, observations, params, rng)
+                        with self.lock:
+                            self.replay.update_targets(game_id, policies, values, boot, step)
+                        reanalysed += len(observations) - 1
+                        self.shared.reanalysed_games += 1
+            play.close()
+        except BaseException as exc:  # surfaced by the learner loop
+            self.shared.error = exc
+
+    def _evaluator(self) -> None:
+        try:
+            while (request := self.eval_requests.get()) is not None:
+                training_step, weights = request
+                rewards = evaluate(self.config, weights, self.config.eval_episodes,
+                                   seed=10_000 + training_step)
+                mean = float(np.mean(rewards))
+                wall = self._wall()
+                _append(self.out / "eval.csv", [training_step, mean])
+                _append(self.out / "eval_details.csv", [training_step, round(wall, 2), mean,
+                                                         min(rewards), max(rewards), len(rewards)])
+                self.last_eval = mean
+                self.best_eval = mean if self.best_eval is None else max(self.best_eval, mean)
+                log.info("evaluation at training step %d: reward %.1f (wall %.1f s)",
+                         training_step, mean, wall)
+        except BaseException as exc:
+            self.shared.error = exc
+
+    # learner loop ------------------------------------------------------------------------------
+    def _wall(self) -> float:
+        return self.wall_offset + time.perf_counter() - self._t0
+
+    def _checkpoint(self) -> None:
+        state = {"learner": self.learner.state_dict(), "env_steps": self.shared.env_steps,
+                 "wall_s": self._wall()}
+        with self.lock:
+            arrays = self.replay.state_arrays()
+        save_checkpoint(self.checkpoints, self.learner.step, state, arrays)
+
+    def run(self) -> dict[str, float | None]:
+        c = self.config
+        total = c.pretrain_steps + c.training_steps
+        self._t0 = time.perf_counter()
+        rng = np.random.default_rng(c.seed * 7919 + self.learner.step)
+        actor = threading.Thread(target=self._actor, name="actor", daemon=True)
+        evaluator = threading.Thread(target=self._evaluator, name="evaluator", daemon=True)
+        actor.start()
+        evaluator.start()
+        log.info("training %s for %d steps (%d pretraining) into %s", c.env_id, total,
+                 c.pretrain_steps, self.out)
+        bar = tqdm(total=total, initial=self.learner.step, disable=not self.show_progress,
+                   unit="step", dynamic_ncols=True)
+        if not self.learner.pretraining and self.learner.step == c.pretrain_steps:
+            self.eval_requests.put((0, self.shared.weights))
+        window_start, window_steps = time.perf_counter(), 0
+        try:
+            while self.learner.step < total:
+                self._raise_thread_error()
+                with self.lock:
+                    ready = self.replay.num_positions >= max(c.min_replay_positions, 1)
+                    ahead = c.train_steps_per_env_step > 0 and \
+                        self.learner.step >= self.shared.env_steps * c.train_steps_per_env_step
+                    batch = self.replay.sample_batch(c.batch_size, rng) if ready and not ahead else None
+                if batch is None:
+                    time.sleep(0.005)
+                    continue
+                terms, priorities = self.learner.train_step(batch)
+                if priorities is not None:
+                    with self.lock:
+                        self.replay.update_priorities(batch.position_ids, priorities)
+                self.shared.weights = self.learner.export()
+                self.shared.training_step = self.learner.training_step
+                step = self.learner.step
+                window_steps += 1
+                if step % LOG_INTERVAL == 0 or step == total:
+                    now = time.perf_counter()
+                    rate = window_steps / max(now - window_start, 1e-9)
+                    window_start, window_steps = now, 0
+                    self._log_metrics(terms, rate)
+                    bar.update(step - bar.n)
+                    bar.set_postfix(reward=self.last_eval, loss=round(terms["total"], 3),
+                                    steps_s=round(rate, 1), refresh=False)
+                if step >= c.pretrain_steps and ((step - c.pretrain_steps) % c.eval_interval == 0
+                                                 or step == total):
+                    self.eval_requests.put((step - c.pretrain_steps, self.shared.weights))
+                if step % c.checkpoint_interval == 0 or step == total:
+                    self._checkpoint()
+        except KeyboardInterrupt:
+            log.warning("interrupted at step %d: writing a checkpoint; --resume %s continues",
+                        self.learner.step, self.out)
+            self._checkpoint()
+            raise
+        finally:
+            self.shared.stop = True
+            self.eval_requests.put(None)
+            bar.close()
+            actor.join(timeout=60)
+            evaluator.join()
+        self._raise_thread_error()
+        plot_rewards(self.out / "eval.csv", self.out / "reward.png", title=f"{c.env_id}")
+        return {"steps": self.learner.step, "last_reward": self.last_eval,
+                "best_reward": self.best_eval, "wall_s": self._wall()}
+
+    def _raise_thread_error(self) -> None:
+        if self.shared.error is not None:
+            raise RuntimeError(f"a worker thread failed: {self.shared.error!r}") from self.shared.error
+
+    def _log_metrics(self, terms: dict[str, float], rate: float) -> None:
+        with self.lock:
+            games, positions = self.replay.num_games, self.replay.num_positions
+        row = [self.learner.step, self.learner.training_step, round(self._wall(), 3),
+               self.config.learning_rate(self.learner.step - 1), terms["total"],
+               *[terms.get(t, "") for t in TERMS], self.shared.env_steps, games, positions,
+               self.shared.reanalysed_games, round(rate, 2)]
+        _append(self.out / "metrics.csv", row)
+
+
+def _write_header(path: Path, header: list[str]) -> None:
+    with open(path, "w", newline="") as f:
+        csv.writer(f).writerow(header)
+
+
+def _append(path: Path, row: list) -> None:
+    with open(path, "a", newline="") as f:
+        csv.writer(f).writerow(row)

@@ -1,0 +1,94 @@
+"""The `muzero` command."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import logging
+import sys
+from pathlib import Path
+
+from muzero_core.config import PRESETS, ConfigError, load_config
+
+DESCRIPTION = """MuZero with the self-supervised reconstruction (l^g) and consistency (l^c) losses.
+
+The paper's variants are config keys: reconstruction_weight (w_g), consistency_weight (w_c) and
+pretrain_steps. For example:
+  muzero train cartpole --set reconstruction_weight=1 --set consistency_weight=1
+"""
+
+
+def _train(args: argparse.Namespace) -> int:
+    from muzero_cli.embedded_trainer import EmbeddedTrainer, load_run_config
+
+    if args.resume:
+        run_dir = Path(args.resume)
+        if not (run_dir / "config.yaml").is_file():
+            raise ConfigError(f"--resume {run_dir}: no config.yaml there (not a run directory)")
+        config = load_run_config(run_dir)
+        changes = {"training_steps": args.steps} if args.steps else {}
+        config = config.replace(**changes)
+        trainer = EmbeddedTrainer(config, run_dir, resume=True, show_progress=not args.quiet)
+    else:
+        if not args.config:
+            raise ConfigError("give a preset or a config file (or --resume DIR)")
+        overrides = list(args.set)
+        if args.steps is not None:
+            overrides.append(f"training_steps={args.steps}")
+        if args.seed is not None:
+            overrides.append(f"seed={args.seed}")
+        config = load_config(args.config, overrides)
+        out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-seed{config.seed}"
+        trainer = EmbeddedTrainer(config, out, show_progress=not args.quiet)
+    summary = trainer.run()
+    print(json.dumps(summary))
+    return 0
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from muzero_cli.bench_command import run_benchmarks
+
+    print(json.dumps(run_benchmarks(quick=args.quick), indent=1))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="muzero", description=DESCRIPTION,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    train = sub.add_parser(
+        "train", help="train in one process (embedded mode)",
+        description="Self-play, reanalysis, training and greedy evaluation in one process. "
+        "Writes config.yaml, eval.csv (training_step,reward), eval_details.csv, metrics.csv, "
+        "reward.png and checkpoints/ into the output directory.")
+    train.add_argument("config", nargs="?", help=f"a preset ({', '.join(PRESETS)}) or a YAML file")
+    train.add_argument("--steps", type=int, help="training steps after pretraining "
+                       "(config key training_steps)")
+    train.add_argument("--seed", type=int, help="random seed (config key seed)")
+    train.add_argument("--out", help="output directory (default runs/<preset>-seed<seed>)")
+    train.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                       help="override a config key; repeatable, values read as YAML")
+    train.add_argument("--resume", metavar="DIR", help="continue a stopped run from its last checkpoint")
+    train.add_argument("--quiet", action="store_true", help="no progress bar")
+    train.set_defaults(func=_train)
+
+    bench = sub.add_parser("bench", help="time search, self-play, learner and batch building",
+                           description="Prints one JSON object of throughputs (single process).")
+    bench.add_argument("--quick", action="store_true", help="shorter timings (for tests)")
+    bench.set_defaults(func=_bench)
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    logging.basicConfig(level=logging.INFO, format="%(asctime)s %(name)s %(levelname)s %(message)s")
+    args = build_parser().parse_args(argv)
+    try:
+        return args.func(args)
+    except ConfigError as exc:
+        print(f"muzero: error: {exc}", file=sys.stderr)
+        return 2
+
+
+if __name__ == "__main__":
+    sys.exit(main())

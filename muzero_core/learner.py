@@ -1,0 +1,63 @@
+"""One optimiser step at a time on the augmented loss; the learning-rate schedule; pretraining.
+
+Pure training logic: where batches come from and where weights go is the caller's business (the
+embedded trainer, or the learner service)."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import torch
+
+from muzero_core.config import MuZeroConfig
+from muzero_core.inference import InferenceWeights, export_weights
+from muzero_core.loss import LossWeights, batch_to_tensors, compute_loss
+from muzero_core.networks import MuZeroNetwork, NetworkShape
+from muzero_core.replay_buffer import Batch
+
+
+class Learner:
+    def __init__(self, config: MuZeroConfig, shape: NetworkShape, seed: int) -> None:
+        torch.manual_seed(seed)
+        self.config = config
+        self.network = MuZeroNetwork(shape)
+        self.optimizer = torch.optim.Adam(self.network.parameters(), lr=config.lr_init,
+                                          weight_decay=config.weight_decay)
+        self.weights = LossWeights(config.value_loss_weight, config.reconstruction_weight,
+                                   config.consistency_weight)
+        self.step = 0  # optimiser steps taken, pretraining included
+
+    @property
+    def pretraining(self) -> bool:
+        return self.step < self.config.pretrain_steps
+
+    @property
+    def training_step(self) -> int:
+        """Steps of the full loss: the x-axis of the reward curve."""
+        return max(0, self.step - self.config.pretrain_steps)
+
+    def train_step(self, batch: Batch) -> tuple[dict[str, float], np.ndarray | None]:
+        """One update; returns the loss terms and the new priorities of the sampled positions."""
+        for group in self.optimizer.param_groups:
+            group["lr"] = self.config.learning_rate(self.step)
+        out = compute_loss(self.network, batch_to_tensors(batch), self.weights, self.pretraining)
+        if not torch.isfinite(out.total):
+            raise FloatingPointError(f"loss is {float(out.total)} at step {self.step}")
+        self.optimizer.zero_grad(set_to_none=True)
+        out.total.backward()
+        self.optimizer.step()
+        self.step += 1
+        return {"total": float(out.total), **out.terms}, out.priorities
+
+    def export(self) -> InferenceWeights:
+        return export_weights(self.network)
+
+    def state_dict(self) -> dict[str, Any]:
+        return {"model": self.network.state_dict(), "optimizer": self.optimizer.state_dict(),
+                "step": self.step}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        self.network.load_state_dict(state["model"])
+        self.optimizer.load_state_dict(state["optimizer"])
+        self.step = int(state["step"])

@@ -1,0 +1,104 @@
+"""The training loss: MuZero's l^r + l^v + l^p plus the paper's w_g l^g + w_c l^c.
+
+Unrolled K steps from s^0_t = h(o_t) with s^k_t = g(s^{k-1}_t, a_{t+k-1}):
+- l^r, l^v, l^p: cross-entropy against the two-hot reward and value targets and the search policy;
+- l^g (reconstruction): MSE between h^-1(s^k_t) and o_{t+k}, k = 0..K (s^k, not s^{k-1});
+- l^c (consistency): MSE between s^k_t and stop_gradient(h(o_{t+k})), k = 1..K.
+Every term is masked where o_{t+k} does not exist (past the end of the episode); the policy also
+where no search ran (at o_T). As in MuZero, the gradient into each dynamics step is halved and
+the gradient of every term at k >= 1 is divided by K. L2 is the optimiser's weight decay.
+
+During pretraining only w_g l^g + w_c l^c is used."""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from muzero_core.networks import MuZeroNetwork
+from muzero_core.replay_buffer import Batch
+from muzero_core.support import scalar_to_support, support_to_scalar
+
+TERMS = ("reward", "value", "policy", "reconstruction", "consistency")
+
+
+class LossWeights(NamedTuple):
+    value: float
+    reconstruction: float
+    consistency: float
+
+
+class LossOutput(NamedTuple):
+    total: torch.Tensor
+    terms: dict[str, float]  # batch means of sum_k of each term; absent when its weight is 0
+    priorities: np.ndarray | None  # |v^0 - z_t| per sample; None while pretraining
+
+
+def scale_gradient(x: torch.Tensor, scale: float | torch.Tensor) -> torch.Tensor:
+    """Identity forward; the gradient is multiplied by `scale`."""
+    return x * scale + x.detach() * (1 - scale)
+
+
+def batch_to_tensors(batch: Batch) -> dict[str, torch.Tensor]:
+    return {name: torch.from_numpy(np.ascontiguousarray(value))
+            for name, value in batch._asdict().items() if name != "position_ids"}
+
+
+def unroll(network: MuZeroNetwork, observations: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
+    """States s^0..s^K: [B, K+1, S]."""
+    state = network.represent(observations[:, 0])
+    states = [state]
+    for k in range(actions.shape[1]):
+        state = network.dynamics_step(scale_gradient(state, 0.5), actions[:, k])
+        states.append(state)
+    return torch.stack(states, dim=1)
+
+
+def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights: LossWeights,
+                 pretraining: bool = False) -> LossOutput:
+    obs, mask, policy_mask = batch["observations"], batch["mask"], batch["policy_mask"]
+    steps = obs.shape[1]  # K + 1
+    states = unroll(network, obs, batch["actions"])
+    shape = network.shape
+    per_step: dict[str, torch.Tensor] = {}  # each [B, K+1], already masked
+
+    if not pretraining:
+        policy_logits, value_logits = network.predict(states)
+        value_target = scalar_to_support(batch["target_values"], shape.value_support_size)
+        per_step["value"] = -(value_target * F.log_softmax(value_logits, -1)).sum(-1) * mask
+        per_step["policy"] = -(batch["target_policies"] * F.log_softmax(policy_logits, -1)).sum(-1) \
+            * policy_mask
+        reward_logits = network.reward(states[:, 1:])
+        reward_target = scalar_to_support(batch["target_rewards"][:, 1:], shape.reward_support_size)
+        reward = -(reward_target * F.log_softmax(reward_logits, -1)).sum(-1) * mask[:, 1:]
+        per_step["reward"] = F.pad(reward, (1, 0))
+    if weights.reconstruction > 0:
+        reconstructed = network.reconstruction(states)
+        per_step["reconstruction"] = ((reconstructed - obs) ** 2).mean(-1) * mask
+    if weights.consistency > 0:
+        with torch.no_grad():
+            targets = network.represent(obs[:, 1:])
+        consistency = ((states[:, 1:] - targets) ** 2).mean(-1) * mask[:, 1:]
+        per_step["consistency"] = F.pad(consistency, (1, 0))
+
+    step_scale = torch.full((steps,), 1.0 / max(steps - 1, 1))
+    step_scale[0] = 1.0
+    factors = {"reward": 1.0, "value": weights.value, "policy": 1.0,
+               "reconstruction": weights.reconstruction, "consistency": weights.consistency}
+    per_sample = torch.zeros(obs.shape[0])
+    terms: dict[str, float] = {}
+    for name, values in per_step.items():
+        summed = values.sum(1)
+        terms[name] = float((batch["weights"] * summed).mean().detach())
+        per_sample = per_sample + factors[name] * scale_gradient(values, step_scale).sum(1)
+    total = (batch["weights"] * per_sample).mean()
+
+    priorities = None
+    if not pretraining:
+        with torch.no_grad():
+            v0 = support_to_scalar(value_logits[:, 0], shape.value_support_size)
+            priorities = (v0 - batch["target_values"][:, 0]).abs().numpy()
+    return LossOutput(total, terms, priorities)

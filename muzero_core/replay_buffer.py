@@ -1,0 +1,265 @@
+"""In-memory prioritised replay of whole games, and the K-step training windows drawn from it.
+
+Games are stored back to back in flat arrays, one row per observation (T + 1 rows for a game of
+T steps), so a batch is a handful of fancy-indexing operations. Eviction is first-in first-out
+(the oldest games beyond `replay_buffer_size`), so the live rows are always one contiguous range;
+every row has an id that never changes, which is what priority and target updates refer to.
+
+Sampling is by position: P(i) = p_i^alpha / sum_j p_j^alpha over every position that has an
+action, with importance weights (N P(i))^-beta normalised by the batch maximum."""
+
+from __future__ import annotations
+
+from collections import OrderedDict
+from dataclasses import dataclass
+from typing import NamedTuple
+
+import numpy as np
+
+from muzero_core.game import GameRecord, n_step_targets
+
+PRIORITY_EPS = 1e-6
+
+
+class Batch(NamedTuple):
+    observations: np.ndarray  # [B, K+1, O]: o_{t..t+K}, zeros past the end
+    actions: np.ndarray  # [B, K]: a_{t..t+K-1}
+    target_rewards: np.ndarray  # [B, K+1]: u_{t+k-1} at k >= 1; column 0 unused
+    target_values: np.ndarray  # [B, K+1]: z_{t+k}
+    target_policies: np.ndarray  # [B, K+1, A]: pi_{t+k}
+    mask: np.ndarray  # [B, K+1]: 1 where o_{t+k} exists (t+k <= T)
+    policy_mask: np.ndarray  # [B, K+1]: 1 where a search policy exists (t+k < T)
+    weights: np.ndarray  # [B]: importance weights
+    position_ids: np.ndarray  # [B]: ids for `update_priorities`
+
+
+@dataclass
+class GameEntry:
+    first_id: int  # row id of o_0
+    length: int  # T
+    terminated: bool
+    bootstrap_value: float
+    training_step: int
+
+
+class ReplayBuffer:
+    def __init__(self, observation_dim: int, action_count: int, max_games: int, unroll_steps: int,
+                 td_steps: int, discount: float, alpha: float, beta: float,
+                 initial_capacity: int = 4096) -> None:
+        self.observation_dim = observation_dim
+        self.action_count = action_count
+        self.max_games = max_games
+        self.unroll_steps = unroll_steps
+        self.td_steps = td_steps
+        self.discount = discount
+        self.alpha = alpha
+        self.beta = beta
+        self.games: OrderedDict[int, GameEntry] = OrderedDict()  # oldest first
+        self.next_game_id = 0
+        self.base_id = 0  # row id stored at array row 0
+        self.head_id = 0  # first live row id
+        self.tail_id = 0  # one past the last live row id
+        self.num_positions = 0  # rows with an action
+        self._cumsum: np.ndarray | None = None
+        self._allocate(initial_capacity)
+
+    @classmethod
+    def from_config(cls, config, observation_dim: int, action_count: int) -> ReplayBuffer:
+        return cls(observation_dim, action_count, config.replay_buffer_size, config.unroll_steps,
+                   config.td_steps, config.discount, config.priority_alpha, config.priority_beta)
+
+    # storage -------------------------------------------------------------------------------
+    def _allocate(self, capacity: int) -> None:
+        self.obs = np.zeros((capacity, self.observation_dim), np.float32)
+        self.action = np.zeros(capacity, np.int64)
+        self.reward = np.zeros(capacity, np.float32)
+        self.policy = np.zeros((capacity, self.action_count), np.float32)
+        self.root_value = np.zeros(capacity, np.float32)
+        self.value_target = np.zeros(capacity, np.float32)
+        self.priority = np.zeros(capacity, np.float64)  # p^alpha; 0 on final rows
+        self.final_row = np.zeros(capacity, np.int64)  # row id of the game's o_T
+
+    def _arrays(self) -> list[np.ndarray]:
+        return [self.obs, self.action, self.reward, self.policy, self.root_value,
+                self.value_target, self.priority, self.final_row]
+
+    def _make_room(self, rows: int) -> None:
+        capacity = len(self.action)
+        live = self.tail_id - self.head_id
+        if self.tail_id - self.base_id + rows <= capacity:
+            return
+        start = self.head_id - self.base_id
+        old = self._arrays()
+        if live + rows > capacity // 2:  # grow, so that compaction stays amortised O(1)
+            self._allocate(max(2 * capacity, 2 * (live + rows)))
+        for src, dst in zip(old, self._arrays()):
+            dst[:live] = src[start:start + live]
+        self.base_id = self.head_id
+
+    @property
+    def num_games(self) -> int:
+        return len(self.games)
+
+    def add_game(self, game: GameRecord) -> int:
+        game.validate(self.observation_dim, self.action_count)
+        t_len = game.length
+        rows = t_len + 1
+        self._make_room(rows)
+        first_id = self.tail_id
+        s = slice(first_id - self.base_id, first_id - self.base_id + rows)
+        self.obs[s] = game.observations
+        self.action[s][:t_len] = game.actions
+        self.action[s][t_len] = 0
+        self.reward[s][:t_len] = game.rewards
+        self.reward[s][t_len] = 0.0
+        self.policy[s][:t_len] = game.policies
+        self.policy[s][t_len] = 1.0 / self.action_count
+        self.root_value[s][:t_len] = game.root_values
+        self.root_value[s][t_len] = game.bootstrap_value
+        z = n_step_targets(game.rewards, game.root_values, game.bootstrap_value, self.td_steps,
+                           self.discount)
+        self.value_target[s] = z
+        raw = game.priorities if game.priorities is not None else np.abs(game.root_values - z[:t_len])
+        self.priority[s][:t_len] = (np.asarray(raw, np.float64) + PRIORITY_EPS) ** self.alpha
+        self.priority[s][t_len] = 0.0
+        self.final_row[s] = first_id + t_len
+        self.tail_id += rows
+        self.num_positions += t_len
+        game_id = self.next_game_id
+        self.next_game_id += 1
+        self.games[game_id] = GameEntry(first_id, t_len, game.terminated, game.bootstrap_value,
+                                        game.training_step)
+        while len(self.games) > self.max_games:
+            self._evict_oldest()
+        self._cumsum = None
+        return game_id
+
+    def _evict_oldest(self) -> None:
+        _, entry = self.games.popitem(last=False)
+        self.num_positions -= entry.length
+        self.head_id = entry.first_id + entry.length + 1
+
+    # sampling -----------------------------------------------------------------------------
+    def _live(self) -> slice:
+        return slice(self.head_id - self.base_id, self.tail_id - self.base_id)
+
+    def sample_batch(self, batch_size: int, rng: np.random.Generator) -> Batch:
+        if self.num_positions == 0:
+            raise ValueError("cannot sample from an empty replay buffer")
+        live = self._live()
+        if self._cumsum is None:
+            self._cumsum = np.cumsum(self.priority[live])
+        total = self._cumsum[-1]
+        picks = np.searchsorted(self._cumsum, rng.random(batch_size) * total, side="right")
+        picks = np.minimum(picks, len(self._cumsum) - 1)
+        rows = picks + live.start
+        probabilities = self.priority[rows] / total
+        weights = (self.num_positions * probabilities) ** (-self.beta)
+        weights = (weights / weights.max()).astype(np.float32)
+        return self._windows(rows, weights)
+
+    def batch_at(self, position_ids: np.ndarray) -> Batch:
+        """The training windows starting at the given positions, with unit weights."""
+        ids = np.asarray(position_ids, np.int64)
+        if ((ids < self.head_id) | (ids >= self.tail_id)).any():
+            raise KeyError("some position ids are not stored")
+        rows = ids - self.base_id
+        if (rows == self.final_row[rows] - self.base_id).any():
+            raise KeyError("a game's final observation has no action to unroll from")
+        return self._windows(rows, np.ones(len(rows), np.float32))
+
+    def game_position_ids(self, game_id: int) -> np.ndarray:
+        entry = self.games[game_id]
+        return np.arange(entry.first_id, entry.first_id + entry.length)
+
+    def _windows(self, rows: np.ndarray, weights: np.ndarray) -> Batch:
+        k = self.unroll_steps
+        final = (self.final_row[rows] - self.base_id)[:, None]
+        index = rows[:, None] + np.arange(k + 1)
+        mask = index <= final
+        policy_mask = index < final
+        clipped = np.minimum(index, final)  # never wraps into another game
+        observations = self.obs[clipped] * mask[..., None]
+        actions = self.action[np.minimum(index[:, :k], final - 1)]
+        target_rewards = np.zeros((len(rows), k + 1), np.float32)
+        target_rewards[:, 1:] = self.reward[clipped[:, :k]] * mask[:, 1:]
+        target_values = self.value_target[clipped] * mask
+        target_policies = np.where(policy_mask[..., None], self.policy[clipped],
+                                   np.float32(1.0 / self.action_count))
+        return Batch(observations.astype(np.float32), actions, target_rewards,
+                     target_values.astype(np.float32), target_policies.astype(np.float32),
+                     mask.astype(np.float32), policy_mask.astype(np.float32), weights,
+                     rows + self.base_id)
+
+    def update_priorities(self, position_ids: np.ndarray, raw_priorities: np.ndarray) -> None:
+        """Set |error| priorities for rows still stored; evicted rows are skipped."""
+        ids = np.asarray(position_ids, np.int64)
+        raw = np.asarray(raw_priorities, np.float64)
+        if ids.shape != raw.shape or not np.isfinite(raw).all():
+            raise ValueError("priorities must be finite and match position_ids in shape")
+        keep = (ids >= self.head_id) & (ids < self.tail_id)
+        rows = ids[keep] - self.base_id
+        is_position = rows != self.final_row[rows] - self.base_id
+        self.priority[rows[is_position]] = (raw[keep][is_position] + PRIORITY_EPS) ** self.alpha
+        self._cumsum = None
+
+    # reanalysis ---------------------------------------------------------------------------
+    def stalest_game(self) -> tuple[int, np.ndarray] | None:
+        """The game whose targets come from the oldest weights, with its observations."""
+        if not self.games:
+            return None
+        game_id = min(self.games, key=lambda g: self.games[g].training_step)
+        entry = self.games[game_id]
+        start = entry.first_id - self.base_id
+        return game_id, self.obs[start:start + entry.length + 1].copy()
+
+    def update_targets(self, game_id: int, policies: np.ndarray, root_values: np.ndarray,
+                       bootstrap_value: float, training_step: int) -> bool:
+        """Fresh search policies and values for a stored game; False if it was evicted."""
+        entry = self.games.get(game_id)
+        if entry is None:
+            return False
+        t_len = entry.length
+        if policies.shape != (t_len, self.action_count) or root_values.shape != (t_len,):
+            raise ValueError(f"targets for game {game_id} must have {t_len} rows")
+        start = entry.first_id - self.base_id
+        self.policy[start:start + t_len] = policies
+        self.root_value[start:start + t_len] = root_values
+        if entry.terminated:
+            bootstrap_value = 0.0
+        self.root_value[start + t_len] = bootstrap_value
+        entry.bootstrap_value = bootstrap_value
+        rewards = self.reward[start:start + t_len]
+        self.value_target[start:start + t_len + 1] = n_step_targets(
+            rewards, root_values, bootstrap_value, self.td_steps, self.discount)
+        entry.training_step = training_step
+        return True
+
+    # persistence --------------------------------------------------------------------------
+    def state_arrays(self) -> dict[str, np.ndarray]:
+        live = self._live()
+        meta = np.array([[gid, e.first_id, e.length, e.terminated, e.training_step]
+                         for gid, e in self.games.items()], np.int64).reshape(-1, 5)
+        bootstrap = np.array([e.bootstrap_value for e in self.games.values()], np.float64)
+        out = {name: arr[live] for name, arr in zip(
+            ("obs", "action", "reward", "policy", "root_value", "value_target", "priority",
+             "final_row"), self._arrays())}
+        ids = np.array([self.head_id, self.tail_id, self.next_game_id, self.num_positions], np.int64)
+        return {**out, "meta": meta, "bootstrap": bootstrap, "ids": ids}
+
+    def load_state_arrays(self, state: dict[str, np.ndarray]) -> None:
+        head, tail, next_game, positions = (int(x) for x in state["ids"])
+        rows = tail - head
+        self._allocate(max(4096, 2 * rows))
+        for name, dst in zip(("obs", "action", "reward", "policy", "root_value", "value_target",
+                              "priority", "final_row"), self._arrays()):
+            dst[:rows] = state[name]
+        self.base_id = self.head_id = head
+        self.tail_id = tail
+        self.next_game_id = next_game
+        self.num_positions = positions
+        self.games = OrderedDict()
+        for (gid, first, length, terminated, step), boot in zip(state["meta"], state["bootstrap"]):
+            self.games[int(gid)] = GameEntry(int(first), int(length), bool(terminated),
+                                             float(boot), int(step))
+        self._cumsum = None

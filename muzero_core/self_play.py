@@ -1,0 +1,142 @@
+"""Acting with the search: self-play over N environments at once (gymnasium's vector API, one
+batched search per step), greedy evaluation episodes, and reanalysis of stored games."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import gymnasium as gym
+import numpy as np
+
+from muzero_core.config import MuZeroConfig
+from muzero_core.game import GameRecord
+from muzero_core.inference import InferenceWeights, initial_inference
+from muzero_core.search import SearchParams, choose_actions, params_from_config, search
+
+REANALYSE_CHUNK = 512  # positions per batched search when reanalysing a long game
+
+
+def make_env(config: MuZeroConfig) -> gym.Env:
+    kwargs = {"max_episode_steps": config.max_episode_steps} if config.max_episode_steps else {}
+    return gym.make(config.env_id, **kwargs)
+
+
+def env_spaces(config: MuZeroConfig) -> tuple[int, int]:
+    """(observation size, action count) of the configured environment."""
+    env = make_env(config)
+    try:
+        obs_space, act_space = env.observation_space, env.action_space
+    finally:
+        env.close()
+    if not isinstance(act_space, gym.spaces.Discrete) or len(obs_space.shape) != 1:
+        raise ValueError(f"{config.env_id}: needs a vector observation and discrete actions")
+    return int(obs_space.shape[0]), int(act_space.n)
+
+
+@dataclass
+class _GameInProgress:
+    observations: list[np.ndarray] = field(default_factory=list)
+    actions: list[int] = field(default_factory=list)
+    rewards: list[float] = field(default_factory=list)
+    policies: list[np.ndarray] = field(default_factory=list)
+    root_values: list[float] = field(default_factory=list)
+
+
+def bootstrap_values(weights: InferenceWeights, observations: np.ndarray) -> np.ndarray:
+    return initial_inference(weights, np.ascontiguousarray(observations, np.float32))[2]
+
+
+class SelfPlay:
+    """N environments stepped together; `step` plays one move in each and returns finished games."""
+
+    def __init__(self, config: MuZeroConfig, num_envs: int, seed: int) -> None:
+        self.config = config
+        self.params = params_from_config(config)
+        self.envs = gym.vector.SyncVectorEnv(
+            [lambda: make_env(config) for _ in range(num_envs)],
+            autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+        self.rng = np.random.default_rng(seed)
+        self.observations, _ = self.envs.reset(seed=seed)
+        self.games = [_GameInProgress() for _ in range(num_envs)]
+        self.env_steps = 0
+        self.episode_returns: list[float] = []
+
+    def step(self, weights: InferenceWeights, training_step: int) -> list[GameRecord]:
+        obs = self.observations.astype(np.float32)
+        result = search(weights, obs, self.params, self.rng)
+        counts = result.visit_counts
+        actions = choose_actions(counts, self.config.temperature(training_step), self.rng)
+        policies = counts / counts.sum(1, keepdims=True)
+        next_obs, rewards, terminated, truncated, info = self.envs.step(actions)
+        self.env_steps += len(actions)
+        finished: list[tuple[int, np.ndarray]] = []
+        for i, game in enumerate(self.games):
+            game.observations.append(obs[i])
+            game.actions.append(int(actions[i]))
+            game.rewards.append(float(rewards[i]))
+            game.policies.append(policies[i])
+            game.root_values.append(float(result.value[i]))
+            if terminated[i] or truncated[i]:
+                finished.append((i, np.asarray(info["final_obs"][i], np.float32)))
+        self.observations = next_obs
+        if not finished:
+            return []
+        final = np.stack([o for _, o in finished])
+        boot = bootstrap_values(weights, final)
+        records = []
+        for (i, final_obs), value in zip(finished, boot):
+            game = self.games[i]
+            done_by_termination = bool(terminated[i])
+            records.append(GameRecord(
+                observations=np.stack([*game.observations, final_obs]).astype(np.float32),
+                actions=np.array(game.actions, np.int64),
+                rewards=np.array(game.rewards, np.float32),
+                policies=np.stack(game.policies).astype(np.float32),
+                root_values=np.array(game.root_values, np.float32),
+                terminated=done_by_termination,
+                bootstrap_value=0.0 if done_by_termination else float(value),
+                training_step=training_step))
+            self.episode_returns.append(float(np.sum(game.rewards)))
+            self.games[i] = _GameInProgress()
+        return records
+
+    def close(self) -> None:
+        self.envs.close()
+
+
+def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, seed: int) -> list[float]:
+    """Total reward of `episodes` greedy episodes (no root noise, most-visited action)."""
+    params = params_from_config(config)
+    envs = [make_env(config) for _ in range(episodes)]
+    obs = np.stack([env.reset(seed=seed + i)[0] for i, env in enumerate(envs)]).astype(np.float32)
+    returns = np.zeros(episodes)
+    active = np.ones(episodes, bool)
+    rng = np.random.default_rng(seed)
+    while active.any():
+        idx = np.flatnonzero(active)
+        result = search(weights, obs[idx], params, None)
+        actions = choose_actions(result.visit_counts, 0.0, rng)
+        for j, i in enumerate(idx):
+            o, r, term, trunc, _ = envs[i].step(int(actions[j]))
+            returns[i] += r
+            obs[i] = o
+            if term or trunc:
+                active[i] = False
+    for env in envs:
+        env.close()
+    return returns.tolist()
+
+
+def reanalyse(weights: InferenceWeights, observations: np.ndarray, params: SearchParams,
+              rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, float]:
+    """Fresh search policies [T, A] and values [T] for o_0..o_{T-1}, and the network's value of
+    o_T (the bootstrap for a truncated game)."""
+    t_len = len(observations) - 1
+    policies, values = [], []
+    for start in range(0, t_len, REANALYSE_CHUNK):
+        chunk = observations[start:min(start + REANALYSE_CHUNK, t_len)]
+        result = search(weights, chunk, params, rng)
+        policies.append(result.visit_counts / result.visit_counts.sum(1, keepdims=True))
+        values.append(result.value)
+    boot = float(bootstrap_values(weights, observations[t_len:])[0])
+    return np.concatenate(policies).astype(np.float32), np.concatenate(values).astype(np.float32), boot

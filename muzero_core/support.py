@@ -1,0 +1,34 @@
+"""Categorical supports for reward and value: h(x) = sign(x)(sqrt(|x|+1)-1) + eps x, then a
+two-hot distribution over the integer bins -n..n. `inference.py` has the compiled decoder."""
+
+from __future__ import annotations
+
+import math
+
+import torch
+
+EPS = 0.001
+
+
+def transform(x: float) -> float:
+    return math.copysign(math.sqrt(abs(x) + 1) - 1, x) + EPS * x
+
+
+def scalar_to_support(x: torch.Tensor, size: int) -> torch.Tensor:
+    """Two-hot targets [..., 2 size + 1] whose expectation is h(x), clipped to the support."""
+    y = (torch.sign(x) * (torch.sqrt(x.abs() + 1) - 1) + EPS * x).clamp(-size, size)
+    low = y.floor()
+    upper = (y - low).unsqueeze(-1)
+    index = (low + size).long().unsqueeze(-1)
+    out = torch.zeros(*x.shape, 2 * size + 1, dtype=x.dtype, device=x.device)
+    out.scatter_(-1, index, 1 - upper)
+    # at the top bin upper is 0, so clamping the index adds nothing
+    out.scatter_add_(-1, (index + 1).clamp(max=2 * size), upper)
+    return out
+
+
+def support_to_scalar(logits: torch.Tensor, size: int) -> torch.Tensor:
+    """Expectation of softmax(logits) over the bins, mapped back through h^-1."""
+    bins = torch.arange(-size, size + 1, dtype=logits.dtype, device=logits.device)
+    y = (torch.softmax(logits, dim=-1) * bins).sum(-1)
+    return torch.sign(y) * (((torch.sqrt(1 + 4 * EPS * (y.abs() + 1 + EPS)) - 1) / (2 * EPS)) ** 2 - 1)
