@@ -19,8 +19,10 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from muzero_cli.reward_plot import plot_rewards
+from muzero_cli.run_info import run_info
 from muzero_core.checkpoint import load_latest, save_checkpoint
-from muzero_core.config import MuZeroConfig, read_yaml, from_dict, save_config
+from muzero_core.config import MuZeroConfig, from_dict, read_yaml, save_config
 from muzero_core.inference import InferenceWeights
 from muzero_core.learner import Learner
 from muzero_core.loss import TERMS
@@ -28,8 +30,6 @@ from muzero_core.networks import NetworkShape
 from muzero_core.replay_buffer import ReplayBuffer
 from muzero_core.search import params_from_config
 from muzero_core.self_play import SelfPlay, env_spaces, evaluate, reanalyse
-from muzero_cli.reward_plot import plot_rewards
-from muzero_cli.run_info import run_info
 
 log = logging.getLogger("muzero.train")
 
@@ -73,6 +73,8 @@ class EmbeddedTrainer:
         self.wall_offset = 0.0
         if resume:
             self._resume()
+            saved = read_yaml(self.out / "config.yaml")
+            save_config(config, self.out / "config.yaml", {RUN_INFO_KEY: saved.get(RUN_INFO_KEY)})
         else:
             save_config(config, self.out / "config.yaml", {RUN_INFO_KEY: run_info(config.seed)})
             _write_header(self.out / "eval.csv", ["training_step", "reward"])

@@ -52,6 +52,20 @@ def _bench(args: argparse.Namespace) -> int:
     return 0
 
 
+def _serve(args: argparse.Namespace) -> int:
+    from services.serve import serve
+    from services.settings import settings_from_args
+
+    return serve(settings_from_args(args))
+
+
+def _up(args: argparse.Namespace) -> int:
+    from services.launcher import run_up
+
+    return run_up(args.config, args.actors, Path(args.out), args.redis_url, args.redis_prefix,
+                  list(args.set))
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="muzero", description=DESCRIPTION,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -77,6 +91,29 @@ def build_parser() -> argparse.ArgumentParser:
                            description="Prints one JSON object of throughputs (single process).")
     bench.add_argument("--quick", action="store_true", help="shorter timings (for tests)")
     bench.set_defaults(func=_bench)
+
+    from services.settings import add_serve_arguments
+
+    serve = sub.add_parser(
+        "serve", help="run one service of the distributed system",
+        description="Runs one service (replay, learner, actor, reanalyze, evaluator) until SIGTERM. "
+        "Each exposes gRPC health checking and Prometheus /metrics. Every flag can also be given "
+        "as a MUZERO_* environment variable (for containers).")
+    add_serve_arguments(serve)
+    serve.set_defaults(func=_serve)
+
+    up = sub.add_parser(
+        "up", help="start every service as local processes on loopback",
+        description="Starts replay, learner, evaluator, reanalyze and N actors on this machine "
+        "(each its own process, talking gRPC over loopback) and stops them all on Ctrl-C, or "
+        "when the last training step has been evaluated. Logs, checkpoints and eval.csv go to --out.")
+    up.add_argument("config", help=f"a preset ({', '.join(PRESETS)}) or a YAML file")
+    up.add_argument("--actors", type=int, default=2, help="number of actor processes (default 2)")
+    up.add_argument("--redis-url", default="redis://127.0.0.1:6379/0", help="replay's Redis")
+    up.add_argument("--redis-prefix", default="muzero", help="key prefix of this run in Redis")
+    up.add_argument("--out", default="runs/up", help="logs, checkpoints and eval.csv (default runs/up)")
+    up.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
+    up.set_defaults(func=_up)
     return parser
 
 

@@ -128,6 +128,11 @@ def _coerce(name: str, value: Any, hint: Any) -> Any:
             raise ConfigError(f"config key '{name}': expected an integer, got {value!r}")
         return value
     if hint is float:
+        if isinstance(value, str):  # YAML 1.1 reads 1e-3 (no dot) as a string
+            try:
+                value = float(value)
+            except ValueError:
+                pass
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise ConfigError(f"config key '{name}': expected a number, got {value!r}")
         return float(value)

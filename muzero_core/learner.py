@@ -48,7 +48,7 @@ class Learner:
         out.total.backward()
         self.optimizer.step()
         self.step += 1
-        return {"total": float(out.total), **out.terms}, out.priorities
+        return out.terms, out.priorities
 
     def export(self) -> InferenceWeights:
         return export_weights(self.network)

@@ -32,8 +32,9 @@ class LossWeights(NamedTuple):
 
 
 class LossOutput(NamedTuple):
-    total: torch.Tensor
-    terms: dict[str, float]  # batch means of sum_k of each term; absent when its weight is 0
+    total: torch.Tensor  # the importance-weighted objective that is minimised
+    terms: dict[str, float]  # batch means of sum_k of each term (absent when its weight is 0), and
+    # "total", their weighted sum; without importance weights
     priorities: np.ndarray | None  # |v^0 - z_t| per sample; None while pretraining
 
 
@@ -91,9 +92,10 @@ def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights
     per_sample = torch.zeros(obs.shape[0])
     terms: dict[str, float] = {}
     for name, values in per_step.items():
-        summed = values.sum(1)
-        terms[name] = float((batch["weights"] * summed).mean().detach())
+        # reported without importance weights, which swing with each batch's rarest sample
+        terms[name] = float(values.sum(1).mean().detach())
         per_sample = per_sample + factors[name] * scale_gradient(values, step_scale).sum(1)
+    terms["total"] = sum(factors[name] * terms[name] for name in per_step)
     total = (batch["weights"] * per_sample).mean()
 
     priorities = None

@@ -61,6 +61,7 @@ class ReplayBuffer:
         self.tail_id = 0  # one past the last live row id
         self.num_positions = 0  # rows with an action
         self._cumsum: np.ndarray | None = None
+        self._first_ids: np.ndarray | None = None
         self._allocate(initial_capacity)
 
     @classmethod
@@ -100,8 +101,13 @@ class ReplayBuffer:
     def num_games(self) -> int:
         return len(self.games)
 
-    def add_game(self, game: GameRecord) -> int:
+    def add_game(self, game: GameRecord, game_id: int | None = None) -> int:
+        """Store a game (under `game_id` if given: ids must grow) and evict beyond max_games."""
         game.validate(self.observation_dim, self.action_count)
+        if game_id is None:
+            game_id = self.next_game_id
+        elif game_id < self.next_game_id:
+            raise ValueError(f"game id {game_id} is not newer than the stored ones")
         t_len = game.length
         rows = t_len + 1
         self._make_room(rows)
@@ -125,19 +131,41 @@ class ReplayBuffer:
         self.final_row[s] = first_id + t_len
         self.tail_id += rows
         self.num_positions += t_len
-        game_id = self.next_game_id
-        self.next_game_id += 1
+        self.next_game_id = game_id + 1
         self.games[game_id] = GameEntry(first_id, t_len, game.terminated, game.bootstrap_value,
                                         game.training_step)
         while len(self.games) > self.max_games:
-            self._evict_oldest()
+            self.evict_oldest()
         self._cumsum = None
+        self._first_ids = None
         return game_id
 
-    def _evict_oldest(self) -> None:
-        _, entry = self.games.popitem(last=False)
+    def evict_oldest(self) -> int:
+        game_id, entry = self.games.popitem(last=False)
         self.num_positions -= entry.length
         self.head_id = entry.first_id + entry.length + 1
+        self._cumsum = None
+        self._first_ids = None
+        return game_id
+
+    def evict(self, game_ids: list[int]) -> None:
+        """Evict these games, which must be the oldest ones (eviction is first in, first out)."""
+        for game_id in game_ids:
+            if game_id not in self.games:
+                continue
+            oldest = next(iter(self.games))
+            if oldest != game_id:
+                raise ValueError(f"game {game_id} is not the oldest stored game ({oldest})")
+            self.evict_oldest()
+
+    def locate(self, position_ids: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(game id, t) of each stored position id."""
+        if self._first_ids is None:
+            self._first_ids = np.fromiter((e.first_id for e in self.games.values()), np.int64,
+                                          len(self.games))
+            self._game_ids = np.fromiter(self.games.keys(), np.int64, len(self.games))
+        index = np.searchsorted(self._first_ids, position_ids, side="right") - 1
+        return self._game_ids[index], position_ids - self._first_ids[index]
 
     # sampling -----------------------------------------------------------------------------
     def _live(self) -> slice:
@@ -197,11 +225,16 @@ class ReplayBuffer:
         raw = np.asarray(raw_priorities, np.float64)
         if ids.shape != raw.shape or not np.isfinite(raw).all():
             raise ValueError("priorities must be finite and match position_ids in shape")
-        keep = (ids >= self.head_id) & (ids < self.tail_id)
-        rows = ids[keep] - self.base_id
-        is_position = rows != self.final_row[rows] - self.base_id
-        self.priority[rows[is_position]] = (raw[keep][is_position] + PRIORITY_EPS) ** self.alpha
+        keep = self.stored(ids)
+        self.priority[ids[keep] - self.base_id] = (raw[keep] + PRIORITY_EPS) ** self.alpha
         self._cumsum = None
+
+    def stored(self, position_ids: np.ndarray) -> np.ndarray:
+        """Which ids are still stored positions (not evicted, not a final observation)."""
+        ids = np.asarray(position_ids, np.int64)
+        keep = (ids >= self.head_id) & (ids < self.tail_id)
+        rows = np.where(keep, ids - self.base_id, 0)
+        return keep & (rows != self.final_row[rows] - self.base_id)
 
     # reanalysis ---------------------------------------------------------------------------
     def stalest_game(self) -> tuple[int, np.ndarray] | None:
@@ -259,6 +292,7 @@ class ReplayBuffer:
         self.next_game_id = next_game
         self.num_positions = positions
         self.games = OrderedDict()
+        self._first_ids = None
         for (gid, first, length, terminated, step), boot in zip(state["meta"], state["bootstrap"]):
             self.games[int(gid)] = GameEntry(int(first), int(length), bool(terminated),
                                              float(boot), int(step))

@@ -78,10 +78,10 @@ def test_zero_weights_give_exactly_muzero() -> None:
     net.zero_grad()
     reference = plain_muzero_loss(net, b, 0.75)
     reference.backward()
-    assert float(out.total) == pytest.approx(float(reference), rel=1e-6)
+    assert float(out.total.detach()) == pytest.approx(float(reference), rel=1e-6)
     for name, g in grads(net).items():
         torch.testing.assert_close(ours[name], g, rtol=1e-5, atol=1e-7, msg=name)
-    assert set(out.terms) == {"reward", "value", "policy"}
+    assert set(out.terms) == {"reward", "value", "policy", "total"}
     # and the new terms change it when switched on
     both = compute_loss(network(), b, LossWeights(0.75, 1.0, 1.0))
     assert float(both.total) > float(out.total)
@@ -107,7 +107,7 @@ def test_reconstruction_decodes_s_k_into_o_t_plus_k() -> None:
         for k in range(K + 1):  # h^-1(s^k) against o_{t+k}: not s^{k-1}
             err = ((net.reconstruction(states[:, k]) - b["observations"][:, k]) ** 2).mean(-1)
             expected = expected + err * b["mask"][:, k]
-        expected = (b["weights"] * expected).mean()
+        expected = expected.mean()
     assert out.terms["reconstruction"] == pytest.approx(float(expected), rel=1e-5)
 
 
@@ -141,9 +141,11 @@ def test_pretraining_uses_only_the_two_new_terms() -> None:
     b = random_batch()
     weights = LossWeights(1.0, 0.5, 2.0)
     out = compute_loss(network(), b, weights, pretraining=True)
-    assert set(out.terms) == {"reconstruction", "consistency"}
+    assert set(out.terms) == {"reconstruction", "consistency", "total"}
     expected = 0.5 * out.terms["reconstruction"] + 2.0 * out.terms["consistency"]
-    assert float(out.total) == pytest.approx(expected, rel=1e-5)
+    assert out.terms["total"] == pytest.approx(expected, rel=1e-5)
+    unit = compute_loss(network(), {**b, "weights": torch.ones_like(b["weights"])}, weights, True)
+    assert float(unit.total) == pytest.approx(unit.terms["total"], rel=1e-5)
     # reward, value and policy targets do not matter while pretraining
     shuffled = {**b, "target_values": b["target_values"] * 3 + 1,
                 "target_rewards": b["target_rewards"] + 2, "target_policies": b["target_policies"].flip(-1)}

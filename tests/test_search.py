@@ -10,8 +10,7 @@ import pytest
 import torch
 
 from muzero_core.inference import export_weights
-from muzero_core.search import (SearchParams, choose_actions, search, search_with_model,
-                                visit_policy)
+from muzero_core.search import SearchParams, choose_actions, search, search_with_model, visit_policy
 from muzero_core.support import support_to_scalar
 
 DEPTH = 3

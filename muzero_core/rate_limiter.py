@@ -1,0 +1,42 @@
+"""When sampling and inserting may go ahead: a minimum replay size, and an optional window on the
+ratio of training steps (batches sampled) to environment steps (positions inserted).
+
+Reverb's SampleToInsertRatio, in these units: with `ratio` r and `slack` s, a batch may be
+sampled while samples + 1 <= r * inserts + s, and games may be inserted while
+r * inserts <= samples + s. Whichever side runs ahead waits for the other. r = 0 turns the window
+off (only the minimum size holds). Pure bookkeeping: callers do the waiting."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass
+class RateLimiter:
+    min_positions: int
+    ratio: float = 0.0  # training steps per environment step; 0: no window
+    slack: float = 100.0  # how many training steps either side may run ahead
+    inserted: int = 0  # positions inserted
+    sampled: int = 0  # batches sampled
+
+    def sample_block_reason(self, stored_positions: int) -> str | None:
+        """Why a batch may not be sampled now, or None."""
+        if stored_positions < max(self.min_positions, 1):
+            return f"replay holds {stored_positions} positions, below the minimum {self.min_positions}"
+        if self.ratio > 0 and self.sampled + 1 > self.ratio * self.inserted + self.slack:
+            return (f"learner ahead: {self.sampled} batches for {self.inserted} positions "
+                    f"(ratio {self.ratio})")
+        return None
+
+    def insert_block_reason(self, stored_positions: int) -> str | None:
+        """Why games may not be inserted now, or None. Never below the minimum size, where
+        sampling cannot start (Reverb's rule, which keeps the two from waiting on each other)."""
+        if stored_positions < self.min_positions:
+            return None
+        if self.ratio > 0 and self.ratio * self.inserted > self.sampled + self.slack:
+            return (f"actors ahead: {self.inserted} positions for {self.sampled} batches "
+                    f"(ratio {self.ratio})")
+        return None
+
+    def samples_per_insert(self) -> float:
+        return self.sampled / self.inserted if self.inserted else 0.0

@@ -1,0 +1,133 @@
+"""The actor service: stateless self-play. N environments with one batched search per step, the
+newest weights pulled in the background (old ones kept while the learner is away), finished
+games pushed to replay with retries. Each game carries a unique key, so a retried push that had
+in fact landed is not stored twice. On SIGTERM, games in progress are dropped (never sent half)
+and finished ones are pushed before exiting."""
+
+from __future__ import annotations
+
+import logging
+import queue
+import threading
+import time
+import uuid
+
+import grpc
+
+from muzero_core.game import GameRecord
+from muzero_core.networks import NetworkShape
+from muzero_core.self_play import SelfPlay
+from services.metrics import ActorMetrics
+from services.runtime import Backoff, ServiceRuntime, connect
+from services.settings import ServiceSettings
+from services.weights_follower import WeightsFollower
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+from services.wire.codec import encode_game
+
+log = logging.getLogger("muzero.actor")
+
+MAX_PENDING_GAMES = 64
+DRAIN_TIMEOUT_S = 10.0
+
+
+class ActorService:
+    def __init__(self, settings: ServiceSettings, runtime: ServiceRuntime, fingerprint: pb.ConfigFingerprint,
+                 shape: NetworkShape) -> None:
+        self.settings = settings
+        self.config = settings.config
+        self.runtime = runtime
+        self.fingerprint = fingerprint
+        self.metrics = ActorMetrics(runtime.registry)
+        self.stop = runtime.stop_event
+        learner = connect(settings.learner_address, settings.security, settings.max_message_bytes)
+        self.weights = WeightsFollower(learner, fingerprint, shape, self.stop, runtime.grpc_errors)
+        replay = connect(settings.replay_address, settings.security, settings.max_message_bytes)
+        self.replay = pb_grpc.ReplayStub(replay)
+        self.pending: queue.Queue[pb.Game | None] = queue.Queue(maxsize=MAX_PENDING_GAMES)
+        self.push_done = threading.Event()
+        self.fatal: str | None = None
+
+    def _push(self) -> None:
+        """Sends finished games one request at a time, retrying until replay acknowledges."""
+        backoff = Backoff(0.1, 5.0)
+        while (game := self.pending.get()) is not None:
+            request = pb.AddGamesRequest(fingerprint=self.fingerprint, games=[game])
+            while True:
+                try:
+                    self.replay.AddGames(request, timeout=30)
+                    self.metrics.pushed.inc()
+                    backoff.reset()
+                    break
+                except grpc.RpcError as exc:
+                    code = exc.code()
+                    self.runtime.grpc_errors.labels(side="client", method="/muzero.v1.Replay/AddGames",
+                                                    code=code.name).inc()
+                    if code == grpc.StatusCode.INVALID_ARGUMENT:
+                        log.error("replay refused game %s as malformed: %s", game.game_key, exc.details())
+                        break
+                    if code in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
+                        self.fatal = f"replay refuses this actor ({code.name}): {exc.details()}"
+                        log.error("%s", self.fatal)
+                        self.stop.set()
+                        self.push_done.set()
+                        return
+                    if code != grpc.StatusCode.RESOURCE_EXHAUSTED:  # that one is the rate limiter
+                        log.warning("replay unavailable (%s): retrying game %s", code.name, game.game_key)
+                    if self.stop.is_set() and time.monotonic() > self._drain_deadline:
+                        log.warning("giving up on %d unacknowledged games at shutdown",
+                                    self.pending.qsize() + 1)
+                        self.push_done.set()
+                        return
+                    backoff.wait()
+            self.metrics.pending_games.set(self.pending.qsize())
+        self.push_done.set()
+
+    def run(self) -> None:
+        c = self.config
+        self._drain_deadline = float("inf")
+        self.weights.start()
+        pusher = threading.Thread(target=self._push, name="push", daemon=True)
+        pusher.start()
+        log.info("actor %s: %d environments of %s; waiting for the learner's first weights",
+                 self.settings.actor_id, self.settings.num_envs, c.env_id)
+        snapshot = self.weights.wait_first()
+        play = SelfPlay(c, self.settings.num_envs, seed=hash(self.settings.actor_id) % (2 ** 31))
+        window_start, window_steps = time.perf_counter(), 0
+        while snapshot is not None and not self.stop.is_set():
+            snapshot = self.weights.snapshot
+            self.metrics.version.set(snapshot.version)
+            self.metrics.version_lag.set(max(0, self.weights.newest_version - snapshot.version))
+            games = play.step(snapshot.weights, snapshot.training_step)
+            self.metrics.env_steps.inc(self.settings.num_envs)
+            window_steps += self.settings.num_envs
+            for game in games:
+                self._enqueue(game, snapshot.version)
+            now = time.perf_counter()
+            if now - window_start >= 2.0:
+                rate = window_steps / (now - window_start)
+                self.metrics.env_steps_per_s.set(rate)
+                self.metrics.simulations_per_s.set(rate * c.num_simulations)
+                window_start, window_steps = now, 0
+        in_progress = sum(1 for g in getattr(play, "games", []) if g.actions) if snapshot else 0
+        self.metrics.dropped.inc(in_progress)
+        log.info("stopping: %d games in progress dropped, %d finished games still to push", in_progress,
+                 self.pending.qsize())
+        self._drain_deadline = time.monotonic() + DRAIN_TIMEOUT_S
+        self.pending.put(None)
+        self.push_done.wait(DRAIN_TIMEOUT_S + 5)
+        if snapshot is not None:
+            play.close()
+
+    def _enqueue(self, game: GameRecord, version: int) -> None:
+        message = encode_game(game, game_key=uuid.uuid4().hex, actor_id=self.settings.actor_id,
+                              weights_version=version)
+        self.metrics.episodes.inc()
+        self.metrics.episode_reward.set(float(game.rewards.sum()))
+        while not self.stop.is_set():
+            try:
+                self.pending.put(message, timeout=1.0)  # blocks play while replay is away
+                break
+            except queue.Full:
+                continue
+        self.metrics.pending_games.set(self.pending.qsize())

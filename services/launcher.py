@@ -1,0 +1,159 @@
+"""`muzero up`: the whole set of services as local processes on loopback, stopped together.
+
+Each service is the same `muzero serve NAME` command a container runs; logs go to DIR/logs/.
+The launcher ends when the evaluator has scored the last training step, on Ctrl-C or SIGTERM,
+or when replay or the learner dies; it stops actors first and replay last."""
+
+from __future__ import annotations
+
+import logging
+import os
+import signal
+import socket
+import subprocess
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import grpc
+
+from muzero_core.config import load_config
+from services.runtime import Security, connect
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+
+log = logging.getLogger("muzero.up")
+
+STOP_ORDER = ("actor", "reanalyze", "evaluator", "learner", "replay")
+ESSENTIAL = ("replay", "learner")
+
+
+def free_port() -> int:
+    with socket.socket() as s:
+        s.bind(("127.0.0.1", 0))
+        return s.getsockname()[1]
+
+
+@dataclass
+class Launched:
+    name: str
+    kind: str
+    process: subprocess.Popen
+    grpc_port: int
+    metrics_port: int
+    log_path: Path
+
+
+def service_command(kind: str, preset: str, overrides: list[str], grpc_port: int, metrics_port: int,
+                    extra: list[str]) -> list[str]:
+    command = [sys.executable, "-m", "muzero_cli.main", "serve", kind, "--preset", preset,
+               "--grpc-port", str(grpc_port), "--metrics-port", str(metrics_port)]
+    for item in overrides:
+        command += ["--set", item]
+    return command + extra
+
+
+class LocalStack:
+    """Starts replay, learner, evaluator, reanalyze and N actors; `stop()` ends them all."""
+
+    def __init__(self, preset: str, actors: int, out: Path, redis_url: str, redis_prefix: str,
+                 overrides: list[str], env: dict[str, str] | None = None, reanalyze: bool = True) -> None:
+        self.preset, self.actors, self.out = preset, actors, out
+        self.overrides = overrides
+        self.redis_url, self.redis_prefix = redis_url, redis_prefix
+        self.env = {**os.environ, **(env or {})}
+        self.with_reanalyze = reanalyze
+        self.launched: list[Launched] = []
+        self.ports = {"replay": free_port(), "learner": free_port(), "evaluator": free_port()}
+
+    def start(self) -> None:
+        (self.out / "logs").mkdir(parents=True, exist_ok=True)
+        replay = f"127.0.0.1:{self.ports['replay']}"
+        learner = f"127.0.0.1:{self.ports['learner']}"
+        links = ["--replay-address", replay, "--learner-address", learner]
+        self._launch("replay", "replay", self.ports["replay"],
+                     ["--redis-url", self.redis_url, "--redis-prefix", self.redis_prefix])
+        self._launch("learner", "learner", self.ports["learner"],
+                     links + ["--checkpoint-dir", str(self.out / "checkpoints")])
+        self._launch("evaluator", "evaluator", self.ports["evaluator"], links + ["--out", str(self.out)])
+        if self.with_reanalyze:
+            self._launch("reanalyze", "reanalyze", free_port(), links)
+        for i in range(self.actors):
+            self._launch(f"actor-{i}", "actor", free_port(), links + ["--actor-id", f"actor-{i}"])
+
+    def _launch(self, name: str, kind: str, grpc_port: int, extra: list[str]) -> Launched:
+        metrics_port = free_port()
+        log_path = self.out / "logs" / f"{name}.log"
+        command = service_command(kind, self.preset, self.overrides, grpc_port, metrics_port, extra)
+        with open(log_path, "ab") as log_file:
+            process = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=self.env,
+                                       start_new_session=True)
+        launched = Launched(name, kind, process, grpc_port, metrics_port, log_path)
+        self.launched.append(launched)
+        log.info("%s: pid %d, gRPC 127.0.0.1:%d, metrics http://127.0.0.1:%d/metrics, log %s", name,
+                 process.pid, grpc_port, metrics_port, log_path)
+        return launched
+
+    def find(self, name: str) -> Launched:
+        return next(x for x in self.launched if x.name == name)
+
+    def dead(self) -> list[Launched]:
+        return [x for x in self.launched if x.process.poll() is not None]
+
+    def stop(self, timeout: float = 20.0) -> None:
+        for kind in STOP_ORDER:
+            group = [x for x in self.launched if x.kind == kind and x.process.poll() is None]
+            for x in group:
+                x.process.send_signal(signal.SIGTERM)
+            deadline = time.monotonic() + timeout
+            for x in group:
+                try:
+                    x.process.wait(max(0.1, deadline - time.monotonic()))
+                except subprocess.TimeoutExpired:
+                    log.warning("%s did not stop in %.0f s: killing it", x.name, timeout)
+                    x.process.kill()
+                    x.process.wait()
+
+
+def _latest_point(channel: grpc.Channel) -> pb.EvaluationPoint | None:
+    try:
+        curve = pb_grpc.EvaluationStub(channel).GetRewardCurve(pb.RewardCurveRequest(), timeout=2)
+    except grpc.RpcError:
+        return None
+    return curve.points[-1] if curve.points else None
+
+
+def run_up(preset: str, actors: int, out: Path, redis_url: str, redis_prefix: str,
+           overrides: list[str]) -> int:
+    config = load_config(preset, overrides)  # fail here, with the key named, not in five logs
+    stack = LocalStack(preset, actors, out, redis_url, redis_prefix, overrides)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stack.start()
+    evaluator = connect(f"127.0.0.1:{stack.ports['evaluator']}", Security(), 64 << 20)
+    code = 0
+    reported = None
+    try:
+        while not stop.wait(2.0):
+            dead = stack.dead()
+            for x in dead:
+                if x.kind in ESSENTIAL:
+                    log.error("%s exited with code %s (see %s): stopping", x.name, x.process.returncode,
+                              x.log_path)
+                    code = 1
+                    stop.set()
+            point = _latest_point(evaluator)
+            if point is not None and point.training_step != reported:
+                reported = point.training_step
+                log.info("training step %d: evaluation reward %.1f", point.training_step, point.reward)
+                if point.training_step >= config.training_steps:
+                    log.info("the last training step is evaluated: done")
+                    stop.set()
+    finally:
+        log.info("stopping all services")
+        evaluator.close()
+        stack.stop()
+    return code

@@ -1,0 +1,231 @@
+"""The learner service: pulls batches from replay, trains on the augmented loss (pretraining
+included), pushes priorities back, publishes versioned weights (Parameters service) and writes
+checkpoints; on start it resumes from the newest checkpoint, step and version continuing."""
+
+from __future__ import annotations
+
+import logging
+import os
+import queue
+import threading
+import time
+
+import grpc
+import torch
+
+from muzero_core.checkpoint import load_latest, save_checkpoint
+from muzero_core.learner import Learner
+from muzero_core.networks import NetworkShape
+from services.metrics import LOSS_TERMS, LearnerMetrics
+from services.runtime import Backoff, ServiceRuntime, connect
+from services.settings import ServiceSettings
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+from services.wire.codec import WireError, decode_batch, encode_array, encode_state_dict
+from services.wire.fingerprint import differences
+
+log = logging.getLogger("muzero.learner")
+
+VERSION_FILE = "weights_version_reserved"
+VERSION_RESERVE = 1000
+
+
+class ParametersServicer(pb_grpc.ParametersServicer):
+    """Serves the newest published weights; readers long-poll for a newer version."""
+
+    def __init__(self, fingerprint: pb.ConfigFingerprint) -> None:
+        self.fingerprint = fingerprint
+        self.current = pb.WeightsResponse(updated=False, version=0)
+        self.changed = threading.Condition()
+
+    def publish(self, version: int, step: int, training_step: int, state: dict[str, torch.Tensor]) -> None:
+        message = pb.WeightsResponse(updated=True, version=version, step=step,
+                                     training_step=training_step, tensors=encode_state_dict(state))
+        with self.changed:
+            if version <= self.current.version:
+                raise ValueError(f"weights version must grow: {version} after {self.current.version}")
+            self.current = message
+            self.changed.notify_all()
+
+    def _check(self, request, context) -> None:
+        diff = differences(self.fingerprint, request.fingerprint)
+        if diff:
+            context.abort(grpc.StatusCode.FAILED_PRECONDITION,
+                          "config fingerprint differs from the learner's: " + "; ".join(diff))
+        if not 0 <= request.max_wait_s <= 60:
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT, "max_wait_s must be in [0, 60]")
+
+    def _newer(self, since: int, wait_s: float, context) -> pb.WeightsResponse | None:
+        deadline = time.monotonic() + wait_s
+        with self.changed:
+            while self.current.version <= since:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or not context.is_active():
+                    return None
+                self.changed.wait(min(remaining, 1.0))
+            return self.current
+
+    def GetWeights(self, request, context):
+        self._check(request, context)
+        newer = self._newer(request.since_version, request.max_wait_s, context)
+        if newer is None:
+            return pb.WeightsResponse(updated=False, version=self.current.version)
+        return newer
+
+    def WatchWeights(self, request, context):
+        self._check(request, context)
+        since = request.since_version
+        while context.is_active():
+            newer = self._newer(since, 5.0, context)
+            if newer is not None:
+                since = newer.version
+                yield newer
+
+
+class LearnerService:
+    def __init__(self, settings: ServiceSettings, runtime: ServiceRuntime, fingerprint: pb.ConfigFingerprint,
+                 shape: NetworkShape) -> None:
+        self.settings = settings
+        self.config = settings.config
+        self.runtime = runtime
+        self.fingerprint = fingerprint
+        self.metrics = LearnerMetrics(runtime.registry)
+        torch.set_num_threads(1)
+        self.learner = Learner(self.config, shape, self.config.seed)
+        self.version = 0
+        self._resume()
+        self.parameters = ParametersServicer(fingerprint)
+        pb_grpc.add_ParametersServicer_to_server(self.parameters, runtime.server)
+        channel = connect(settings.replay_address, settings.security, settings.max_message_bytes)
+        self.replay = pb_grpc.ReplayStub(channel)
+        self.priorities: queue.Queue[pb.UpdatePrioritiesRequest | None] = queue.Queue(maxsize=64)
+
+    def _read_reserved(self) -> int:
+        path = self.settings.checkpoint_dir / VERSION_FILE
+        return int(path.read_text().strip()) if path.exists() else 0
+
+    def _reserve(self, upto: int) -> None:
+        """Versions up to `upto` may be published: written down first, so that a learner that
+        crashes after publishing them restarts above them (versions only grow)."""
+        directory = self.settings.checkpoint_dir
+        directory.mkdir(parents=True, exist_ok=True)
+        tmp = directory / f".{VERSION_FILE}.tmp"
+        with open(tmp, "w") as f:
+            f.write(str(upto))
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, directory / VERSION_FILE)
+        self.reserved = upto
+
+    def _resume(self) -> None:
+        self.reserved = self._read_reserved()
+        self.version = self.reserved
+        found = load_latest(self.settings.checkpoint_dir)
+        if found is None:
+            log.info("no checkpoint in %s: starting at step 0", self.settings.checkpoint_dir)
+            return
+        state, _ = found
+        self.learner.load_state_dict(state["learner"])
+        self.version = max(self.version, int(state["version"]))
+        log.info("resumed from checkpoint: step %d, weights version %d", self.learner.step, self.version)
+
+    def checkpoint(self) -> None:
+        state = {"learner": self.learner.state_dict(), "version": self.version}
+        path = save_checkpoint(self.settings.checkpoint_dir, self.learner.step, state)
+        self.metrics.checkpoints.inc()
+        log.info("checkpoint %s (step %d, version %d)", path, self.learner.step, self.version)
+
+    def publish(self) -> None:
+        self.version += 1
+        if self.version > self.reserved:
+            self._reserve(self.version + VERSION_RESERVE)
+        self.parameters.publish(self.version, self.learner.step, self.learner.training_step,
+                                self.learner.network.state_dict())
+        self.metrics.version.set(self.version)
+
+    def _client_error(self, method: str, exc: grpc.RpcError) -> None:
+        self.runtime.grpc_errors.labels(side="client", method=method, code=exc.code().name).inc()
+
+    def _push_priorities(self) -> None:
+        backoff = Backoff()
+        while (request := self.priorities.get()) is not None:
+            while not self.runtime.stop_event.is_set():
+                try:
+                    self.replay.UpdatePriorities(request, timeout=10)
+                    backoff.reset()
+                    break
+                except grpc.RpcError as exc:
+                    self._client_error("/muzero.v1.Replay/UpdatePriorities", exc)
+                    if exc.code() in (grpc.StatusCode.INVALID_ARGUMENT, grpc.StatusCode.FAILED_PRECONDITION):
+                        log.error("replay refused priorities: %s", exc.details())
+                        break
+                    backoff.wait(self.runtime.stop_event)
+
+    def _next_batch(self, backoff: Backoff):
+        request = pb.SampleBatchRequest(fingerprint=self.fingerprint, batch_size=self.config.batch_size,
+                                        max_wait_s=1.0)
+        try:
+            reply = self.replay.SampleBatch(request, timeout=15)
+        except grpc.RpcError as exc:
+            self._client_error("/muzero.v1.Replay/SampleBatch", exc)
+            if exc.code() in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
+                log.error("replay refuses the learner: %s", exc.details())
+            else:
+                log.warning("replay unavailable (%s): retrying", exc.code().name)
+            self.metrics.waiting.inc()
+            backoff.wait(self.runtime.stop_event)
+            return None
+        backoff.reset()
+        if not reply.ready:
+            self.metrics.waiting.inc()
+            return None
+        try:
+            return decode_batch(reply.batch)
+        except WireError as exc:
+            log.error("malformed batch from replay: %s", exc)
+            return None
+
+    def run(self) -> None:
+        c = self.config
+        total = c.pretrain_steps + c.training_steps
+        self.publish()
+        pusher = threading.Thread(target=self._push_priorities, name="priorities", daemon=True)
+        pusher.start()
+        stop = self.runtime.stop_event
+        backoff = Backoff(0.1, 2.0)
+        window_start, window_steps = time.perf_counter(), 0
+        log.info("learner at step %d of %d (%d pretraining)", self.learner.step, total, c.pretrain_steps)
+        while not stop.is_set() and self.learner.step < total:
+            batch = self._next_batch(backoff)
+            if batch is None:
+                continue
+            terms, priorities = self.learner.train_step(batch)
+            if priorities is not None:
+                self.priorities.put(pb.UpdatePrioritiesRequest(
+                    fingerprint=self.fingerprint, position_ids=encode_array(batch.position_ids),
+                    priorities=encode_array(priorities.astype("float32"))))
+            step = self.learner.step
+            self.metrics.steps.inc()
+            self.metrics.training_step.set(self.learner.training_step)
+            self.metrics.learning_rate.set(c.learning_rate(step - 1))
+            for term in LOSS_TERMS:
+                if term in terms:
+                    self.metrics.loss.labels(term=term).set(terms[term])
+            window_steps += 1
+            now = time.perf_counter()
+            if now - window_start >= 2.0:
+                self.metrics.steps_per_s.set(window_steps / (now - window_start))
+                log.info("step %d: loss %.3f, %.1f steps/s, weights version %d", step, terms["total"],
+                         window_steps / (now - window_start), self.version)
+                window_start, window_steps = now, 0
+            if step % self.settings.publish_interval == 0:
+                self.publish()
+            if step % c.checkpoint_interval == 0:
+                self.checkpoint()
+        if self.learner.step >= total:
+            log.info("training finished at step %d; still serving weights version %d", self.learner.step,
+                     self.version)
+        self.checkpoint()
+        self.priorities.put(None)
+        pusher.join(timeout=10)
+        stop.wait()

@@ -1,0 +1,213 @@
+"""The replay service: the only one that talks to Redis.
+
+Redis holds every game and its priorities; this process keeps the sampling index (muzero_core's
+ReplayBuffer) in memory, rebuilt from Redis when it starts, builds batches for the learner and
+serves stale games to reanalysis. A game is acknowledged to an actor only once Redis has it.
+The rate limiter holds back whichever side runs ahead."""
+
+from __future__ import annotations
+
+import logging
+import threading
+import time
+
+import grpc
+import numpy as np
+
+from muzero_core.rate_limiter import RateLimiter
+from muzero_core.replay_buffer import ReplayBuffer
+from services.metrics import ReplayMetrics
+from services.replay_store import RedisReplayStore, StoreUnavailable
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+from services.wire.codec import WireError, decode_array, decode_game, encode_array, encode_batch
+from services.wire.fingerprint import differences
+
+log = logging.getLogger("muzero.replay")
+
+MAX_BATCH = 4096
+MAX_WAIT_S = 30.0
+
+
+class ReplayServicer(pb_grpc.ReplayServicer):
+    def __init__(self, config, fingerprint: pb.ConfigFingerprint, store: RedisReplayStore,
+                 metrics: ReplayMetrics, insert_wait_s: float = 10.0) -> None:
+        self.config = config
+        self.fingerprint = fingerprint
+        self.obs_dim = int(fingerprint.observation_shape[0])
+        self.action_count = int(fingerprint.action_count)
+        self.store = store
+        self.metrics = metrics
+        self.insert_wait_s = insert_wait_s
+        # the store decides eviction; the index follows it
+        self.buffer = ReplayBuffer(self.obs_dim, self.action_count, max_games=1 << 62,
+                                   unroll_steps=config.unroll_steps, td_steps=config.td_steps,
+                                   discount=config.discount, alpha=config.priority_alpha,
+                                   beta=config.priority_beta)
+        self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step)
+        self.lock = threading.Lock()  # the index and the order of writes to Redis
+        self.changed = threading.Condition(self.lock)
+        self.rng = np.random.default_rng(config.seed + 4242)
+        self.games_added_total = 0
+
+    def rebuild(self) -> None:
+        """Load the index from Redis (at start)."""
+        started = time.perf_counter()
+        with self.lock:
+            for game_id, game in self.store.load():
+                self.buffer.add_game(game, game_id=game_id)
+            self._refresh_gauges()
+        log.info("index rebuilt from Redis: %d games, %d positions in %.2f s", self.buffer.num_games,
+                 self.buffer.num_positions, time.perf_counter() - started)
+
+    def _refresh_gauges(self) -> None:
+        self.metrics.games.set(self.buffer.num_games)
+        self.metrics.positions.set(self.buffer.num_positions)
+        self.metrics.samples_per_insert.set(self.limiter.samples_per_insert())
+
+    def _check(self, request, context) -> None:
+        diff = differences(self.fingerprint, request.fingerprint)
+        if diff:
+            context.abort(grpc.StatusCode.FAILED_PRECONDITION,
+                          "config fingerprint differs from replay's: " + "; ".join(diff))
+
+    def _unavailable(self, context, exc: Exception) -> None:
+        self.metrics.redis_up.set(0)
+        context.abort(grpc.StatusCode.UNAVAILABLE, f"replay cannot reach Redis: {exc}")
+
+    # actors ------------------------------------------------------------------------------------
+    def AddGames(self, request, context):
+        self._check(request, context)
+        games = []
+        for i, message in enumerate(request.games):
+            try:
+                games.append((message.game_key, decode_game(message, self.obs_dim, self.action_count),
+                              message.actor_id, int(message.weights_version)))
+            except WireError as exc:
+                self.metrics.rejected.inc()
+                context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"games[{i}]: {exc}")
+        if len({key for key, *_ in games}) != len(games):
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT, "two games in one request share a game_key")
+        deadline = time.monotonic() + self.insert_wait_s
+        with self.changed:
+            while (reason := self.limiter.insert_block_reason(self.buffer.num_positions)) is not None:
+                self.metrics.rate_limited.labels(side="insert").inc()
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or not context.is_active():
+                    context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED, f"{reason}: retry later")
+                self.changed.wait(min(remaining, 1.0))
+            try:
+                results = self.store.add_games(games)
+            except StoreUnavailable as exc:
+                self._unavailable(context, exc)
+            self.metrics.redis_up.set(1)
+            stored = duplicates = 0
+            for (_, game, _, _), result in zip(games, results):
+                self.buffer.evict(result.evicted)
+                self.metrics.evicted.inc(len(result.evicted))
+                if not result.stored:
+                    duplicates += 1
+                    continue
+                self.buffer.add_game(game, game_id=result.game_id)
+                self.limiter.inserted += game.length
+                self.metrics.positions_added.inc(game.length)
+                stored += 1
+            self.metrics.games_added.inc(stored)
+            self.games_added_total += stored
+            self.metrics.duplicates.inc(duplicates)
+            self._refresh_gauges()
+            self.changed.notify_all()
+        return pb.AddGamesResponse(stored=stored, duplicates=duplicates)
+
+    # learner -----------------------------------------------------------------------------------
+    def SampleBatch(self, request, context):
+        self._check(request, context)
+        size = request.batch_size
+        if not 1 <= size <= MAX_BATCH:
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT,
+                          f"batch_size must be in [1, {MAX_BATCH}], got {size}")
+        if not 0 <= request.max_wait_s <= MAX_WAIT_S:
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"max_wait_s must be in [0, {MAX_WAIT_S}]")
+        deadline = time.monotonic() + request.max_wait_s
+        with self.changed:
+            while (reason := self.limiter.sample_block_reason(self.buffer.num_positions)) is not None:
+                remaining = deadline - time.monotonic()
+                if remaining <= 0 or not context.is_active():
+                    self.metrics.rate_limited.labels(side="sample").inc()
+                    return pb.SampleBatchResponse(ready=False, reason=reason)
+                self.changed.wait(min(remaining, 0.5))
+            started = time.perf_counter()
+            batch = self.buffer.sample_batch(size, self.rng)
+            self.limiter.sampled += 1
+            self.metrics.batch_build.observe(time.perf_counter() - started)
+            self.metrics.batches.inc()
+            self._refresh_gauges()
+            self.changed.notify_all()
+        return pb.SampleBatchResponse(ready=True, batch=encode_batch(batch))
+
+    def UpdatePriorities(self, request, context):
+        self._check(request, context)
+        try:
+            ids = decode_array(request.position_ids, "position_ids", "int64", (None,))
+            values = decode_array(request.priorities, "priorities", "float32", (len(ids),), finite=True)
+        except WireError as exc:
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT, str(exc))
+        if (values < 0).any():
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT, "priorities: must be 0 or more")
+        with self.lock:
+            keep = self.buffer.stored(ids)
+            ids, values = ids[keep], values[keep]
+            self.buffer.update_priorities(ids, values)
+            game_ids, offsets = self.buffer.locate(ids) if len(ids) else (ids, ids)
+        try:
+            self.store.update_priorities(game_ids, offsets, values)
+        except StoreUnavailable as exc:
+            self._unavailable(context, exc)
+        return pb.UpdatePrioritiesResponse(updated=int(len(ids)))
+
+    # reanalysis --------------------------------------------------------------------------------
+    def GetGameForReanalysis(self, request, context):
+        self._check(request, context)
+        with self.lock:
+            picked = self.buffer.stalest_game()
+            if picked is None:
+                return pb.ReanalysisGame(found=False)
+            game_id, observations = picked
+            step = self.buffer.games[game_id].training_step
+        return pb.ReanalysisGame(found=True, game_id=game_id, observations=encode_array(observations),
+                                 training_step=step)
+
+    def UpdateTargets(self, request, context):
+        self._check(request, context)
+        with self.lock:
+            entry = self.buffer.games.get(request.game_id)
+            if entry is None:
+                return pb.UpdateTargetsResponse(updated=False)
+            t = entry.length
+            bootstrap = 0.0 if entry.terminated else request.bootstrap_value
+        try:
+            policies = decode_array(request.policies, "policies", "float32", (t, self.action_count), True)
+            values = decode_array(request.root_values, "root_values", "float32", (t,), True)
+        except WireError as exc:
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"game {request.game_id}: {exc}")
+        if not np.isfinite(request.bootstrap_value):
+            context.abort(grpc.StatusCode.INVALID_ARGUMENT, "bootstrap_value: not finite")
+        with self.lock:
+            try:
+                kept = self.store.update_targets(request.game_id, policies, values, bootstrap,
+                                                 request.training_step)
+            except StoreUnavailable as exc:
+                self._unavailable(context, exc)
+            if kept:
+                kept = self.buffer.update_targets(request.game_id, policies, values, bootstrap,
+                                                  request.training_step)
+                self.metrics.reanalysed.inc()
+        return pb.UpdateTargetsResponse(updated=kept)
+
+    def GetStats(self, request, context):
+        with self.lock:
+            return pb.ReplayStats(
+                games=self.buffer.num_games, positions=self.buffer.num_positions,
+                games_added_total=self.games_added_total,
+                positions_added_total=self.limiter.inserted, batches_sampled_total=self.limiter.sampled,
+                samples_per_insert=self.limiter.samples_per_insert())

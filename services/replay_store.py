@@ -1,0 +1,189 @@
+"""Redis as the durable store of games and priorities.
+
+Layout under a key prefix P (one run per prefix; standalone Redis):
+  P:game:<id>   hash: the game's arrays as raw little-endian bytes, plus its scalars
+  P:prio:<id>   string: float32 |error| priorities, one per position (SETRANGE updates one)
+  P:order       list: stored game ids, oldest first (window eviction pops from the left)
+  P:keys        hash: game key -> id, so that a retried AddGames stores nothing twice
+  P:next_id     counter; P:counters hash of totals; P:fingerprint the run's config fingerprint
+
+A game is written, indexed and the window trimmed by one Lua script, so a crash leaves either
+the whole game or none of it. Nothing is pickled: arrays are bytes, scalars are strings."""
+
+from __future__ import annotations
+
+import json
+import logging
+from collections.abc import Iterator
+from dataclasses import dataclass
+
+import numpy as np
+import redis
+from redis.backoff import ExponentialBackoff
+from redis.retry import Retry
+
+from muzero_core.game import GameRecord
+
+log = logging.getLogger("muzero.replay_store")
+
+ADD_GAME = """
+local p = KEYS[1]
+local existing = redis.call('HGET', p .. ':keys', ARGV[1])
+if existing then return {0, tonumber(existing)} end
+local id = redis.call('INCR', p .. ':next_id')
+local g = p .. ':game:' .. id
+redis.call('HSET', g, 'key', ARGV[1], 'observations', ARGV[2], 'actions', ARGV[3],
+           'rewards', ARGV[4], 'policies', ARGV[5], 'root_values', ARGV[6], 'length', ARGV[7],
+           'terminated', ARGV[8], 'bootstrap_value', ARGV[9], 'training_step', ARGV[10],
+           'actor_id', ARGV[11], 'weights_version', ARGV[12])
+redis.call('SET', p .. ':prio:' .. id, ARGV[13])
+redis.call('HSET', p .. ':keys', ARGV[1], id)
+redis.call('RPUSH', p .. ':order', id)
+redis.call('HINCRBY', p .. ':counters', 'games_added_total', 1)
+redis.call('HINCRBY', p .. ':counters', 'positions_added_total', tonumber(ARGV[7]))
+local result = {1, id}
+while redis.call('LLEN', p .. ':order') > tonumber(ARGV[14]) do
+  local old = redis.call('LPOP', p .. ':order')
+  local old_key = redis.call('HGET', p .. ':game:' .. old, 'key')
+  redis.call('DEL', p .. ':game:' .. old, p .. ':prio:' .. old)
+  if old_key then redis.call('HDEL', p .. ':keys', old_key) end
+  table.insert(result, tonumber(old))
+end
+return result
+"""
+
+UPDATE_TARGETS = """
+if redis.call('EXISTS', KEYS[1]) == 0 then return 0 end
+redis.call('HSET', KEYS[1], 'policies', ARGV[1], 'root_values', ARGV[2], 'bootstrap_value', ARGV[3],
+           'training_step', ARGV[4])
+return 1
+"""
+
+
+class StoreUnavailable(ConnectionError):
+    """Redis cannot be reached (or answered with an error): retry later."""
+
+
+class FingerprintMismatch(RuntimeError):
+    """Redis holds games of a run with a different config under this prefix."""
+
+
+@dataclass
+class AddResult:
+    stored: bool  # False: a game with this key was already stored
+    game_id: int
+    evicted: list[int]
+
+
+def _f32(a: np.ndarray) -> bytes:
+    return np.ascontiguousarray(a, dtype="<f4").tobytes()
+
+
+class RedisReplayStore:
+    def __init__(self, url: str, prefix: str, max_games: int, observation_dim: int,
+                 action_count: int) -> None:
+        self.prefix = prefix
+        self.max_games = max_games
+        self.observation_dim = observation_dim
+        self.action_count = action_count
+        self.client = redis.Redis.from_url(
+            url, socket_timeout=10, socket_connect_timeout=5, health_check_interval=10,
+            retry=Retry(ExponentialBackoff(cap=1.0, base=0.05), 3),
+            retry_on_error=[redis.ConnectionError, redis.TimeoutError])
+        self._add = self.client.register_script(ADD_GAME)
+        self._update_targets = self.client.register_script(UPDATE_TARGETS)
+
+    def _key(self, *parts: object) -> str:
+        return ":".join([self.prefix, *map(str, parts)])
+
+    def _call(self, fn, *args):
+        try:
+            return fn(*args)
+        except (redis.ConnectionError, redis.TimeoutError, redis.BusyLoadingError) as exc:
+            raise StoreUnavailable(f"Redis unavailable: {exc}") from exc
+
+    def ping(self) -> bool:
+        try:
+            return bool(self.client.ping())
+        except redis.RedisError:
+            return False
+
+    def claim_fingerprint(self, fingerprint: dict) -> None:
+        """Record the run's fingerprint, or refuse if the prefix holds another run's games."""
+        text = json.dumps(fingerprint, sort_keys=True)
+        key = self._key("fingerprint")
+        self._call(self.client.setnx, key, text)
+        stored = self._call(self.client.get, key).decode()
+        if stored != text:
+            theirs = json.loads(stored)
+            diff = [f"{k}: stored {theirs.get(k)!r}, here {v!r}" for k, v in fingerprint.items()
+                    if theirs.get(k) != v]
+            raise FingerprintMismatch(f"Redis prefix '{self.prefix}' holds another run's games "
+                                      f"({'; '.join(diff)}); use another --redis-prefix")
+
+    def add_games(self, games: list[tuple[str, GameRecord, str, int]]) -> list[AddResult]:
+        """Store (key, game, actor_id, weights_version) tuples; each one all or nothing."""
+        pipe = self.client.pipeline(transaction=False)
+        for key, game, actor_id, version in games:
+            raw_priorities = game.priorities if game.priorities is not None else np.zeros(game.length)
+            self._add(keys=[self.prefix], args=[
+                key, _f32(game.observations), np.ascontiguousarray(game.actions, "<i8").tobytes(),
+                _f32(game.rewards), _f32(game.policies), _f32(game.root_values), game.length,
+                int(game.terminated), repr(float(game.bootstrap_value)), game.training_step,
+                actor_id, version, _f32(raw_priorities), self.max_games], client=pipe)
+        replies = self._call(pipe.execute)
+        return [AddResult(bool(r[0]), int(r[1]), [int(x) for x in r[2:]]) for r in replies]
+
+    def game_ids(self) -> list[int]:
+        return [int(x) for x in self._call(self.client.lrange, self._key("order"), 0, -1)]
+
+    def load(self, chunk: int = 256) -> Iterator[tuple[int, GameRecord]]:
+        """Every stored game, oldest first, with its stored priorities."""
+        ids = self.game_ids()
+        for start in range(0, len(ids), chunk):
+            part = ids[start:start + chunk]
+            pipe = self.client.pipeline(transaction=False)
+            for gid in part:
+                pipe.hgetall(self._key("game", gid))
+                pipe.get(self._key("prio", gid))
+            replies = self._call(pipe.execute)
+            for gid, fields, prio in zip(part, replies[::2], replies[1::2]):
+                if not fields:  # evicted between LRANGE and HGETALL
+                    continue
+                yield gid, self._decode(fields, prio)
+
+    def _decode(self, f: dict[bytes, bytes], prio: bytes | None) -> GameRecord:
+        t = int(f[b"length"])
+        game = GameRecord(
+            observations=np.frombuffer(f[b"observations"], "<f4").reshape(t + 1, self.observation_dim).copy(),
+            actions=np.frombuffer(f[b"actions"], "<i8").copy(),
+            rewards=np.frombuffer(f[b"rewards"], "<f4").copy(),
+            policies=np.frombuffer(f[b"policies"], "<f4").reshape(t, self.action_count).copy(),
+            root_values=np.frombuffer(f[b"root_values"], "<f4").copy(),
+            terminated=bool(int(f[b"terminated"])), bootstrap_value=float(f[b"bootstrap_value"]),
+            training_step=int(f[b"training_step"]),
+            priorities=np.frombuffer(prio, "<f4").astype(np.float32) if prio else None)
+        return game
+
+    def update_priorities(self, game_ids: np.ndarray, offsets: np.ndarray, values: np.ndarray) -> None:
+        pipe = self.client.pipeline(transaction=False)
+        for gid, t, v in zip(game_ids.tolist(), offsets.tolist(), values.astype("<f4")):
+            pipe.setrange(self._key("prio", gid), 4 * t, v.tobytes())
+        self._call(pipe.execute)
+
+    def update_targets(self, game_id: int, policies: np.ndarray, root_values: np.ndarray,
+                       bootstrap_value: float, training_step: int) -> bool:
+        """Fresh targets for a stored game; False if it was evicted (nothing is recreated)."""
+        done = self._call(self._update_targets, [self._key("game", game_id)],
+                          [_f32(policies), _f32(root_values), repr(float(bootstrap_value)), training_step])
+        return bool(done)
+
+    def counters(self) -> dict[str, int]:
+        raw = self._call(self.client.hgetall, self._key("counters"))
+        return {k.decode(): int(v) for k, v in raw.items()}
+
+    def clear(self) -> None:
+        """Delete every key under the prefix (tests, and a user starting over)."""
+        keys = list(self.client.scan_iter(match=f"{self.prefix}:*", count=1000))
+        for start in range(0, len(keys), 1000):
+            self.client.delete(*keys[start:start + 1000])

@@ -1,0 +1,218 @@
+"""What every service shares: its gRPC server (token check, TLS, error counts, size limits),
+gRPC health checking, the Prometheus endpoint, client channels, and backoff for retries."""
+
+from __future__ import annotations
+
+import hmac
+import logging
+import random
+import threading
+import time
+from collections.abc import Callable, Iterator
+from concurrent import futures
+from dataclasses import dataclass
+from pathlib import Path
+
+import grpc
+from grpc_health.v1 import health, health_pb2, health_pb2_grpc
+from prometheus_client import CollectorRegistry, Counter, start_http_server
+
+log = logging.getLogger("muzero.runtime")
+
+LOOPBACK = {"127.0.0.1", "localhost", "::1", "[::1]"}
+HEALTH_PREFIX = "/grpc.health.v1.Health/"
+
+
+@dataclass(frozen=True)
+class Security:
+    """A shared token checked on every call, and TLS when certificate paths are given."""
+
+    token: str | None = None
+    tls_cert: Path | None = None  # server certificate (PEM)
+    tls_key: Path | None = None  # server key (PEM)
+    tls_ca: Path | None = None  # what clients trust (PEM); the server certificate if self-signed
+
+    @property
+    def tls(self) -> bool:
+        return self.tls_cert is not None
+
+    @property
+    def protected(self) -> bool:
+        return self.tls or bool(self.token)
+
+
+def grpc_options(max_message_bytes: int) -> list[tuple[str, int]]:
+    return [("grpc.max_receive_message_length", max_message_bytes),
+            ("grpc.max_send_message_length", max_message_bytes)]
+
+
+def _same_kind(handler: grpc.RpcMethodHandler, unary: Callable, stream: Callable) -> grpc.RpcMethodHandler:
+    """A handler of the same kind as `handler`, running `unary` or `stream` instead."""
+    common = {"request_deserializer": handler.request_deserializer,
+              "response_serializer": handler.response_serializer}
+    if handler.unary_unary:
+        return grpc.unary_unary_rpc_method_handler(unary, **common)
+    if handler.unary_stream:
+        return grpc.unary_stream_rpc_method_handler(stream, **common)
+    raise NotImplementedError("only unary requests are served")
+
+
+class _ServerInterceptor(grpc.ServerInterceptor):
+    """Refuses calls without the token (UNAUTHENTICATED) and counts every non-OK code."""
+
+    def __init__(self, token: str | None, errors: Counter) -> None:
+        self.expected = f"Bearer {token}".encode() if token else None
+        self.errors = errors
+
+    def intercept_service(self, continuation, details):
+        handler = continuation(details)
+        if handler is None:
+            return None
+        method = details.method
+        if self.expected is not None and not method.startswith(HEALTH_PREFIX):
+            supplied = dict(details.invocation_metadata).get("authorization", "")
+            if not hmac.compare_digest(supplied.encode(), self.expected):
+                def deny(request, context):
+                    self.errors.labels(side="server", method=method, code="UNAUTHENTICATED").inc()
+                    context.abort(grpc.StatusCode.UNAUTHENTICATED,
+                                  "missing or wrong token (metadata 'authorization: Bearer ...')")
+
+                def deny_stream(request, context) -> Iterator:
+                    deny(request, context)
+                    yield from ()
+                return _same_kind(handler, deny, deny_stream)
+        behavior = handler.unary_unary or handler.unary_stream
+
+        def count(context) -> None:
+            code = context.code()
+            if code is not None and code != grpc.StatusCode.OK:
+                name = code.name if isinstance(code, grpc.StatusCode) else str(code)
+                self.errors.labels(side="server", method=method, code=name).inc()
+
+        def unary(request, context):
+            try:
+                return behavior(request, context)
+            except Exception:
+                if context.code() is None:  # an unexpected failure: gRPC answers UNKNOWN
+                    self.errors.labels(side="server", method=method, code="UNKNOWN").inc()
+                raise
+            finally:
+                count(context)
+
+        def stream(request, context):
+            try:
+                yield from behavior(request, context)
+            finally:
+                count(context)
+        return _same_kind(handler, unary, stream)
+
+
+class ServiceRuntime:
+    """One service's server side. Register servicers on `.server`, then `start()`."""
+
+    def __init__(self, name: str, bind: str, grpc_port: int, metrics_port: int | None,
+                 security: Security, max_message_bytes: int, registry: CollectorRegistry | None = None,
+                 workers: int = 16) -> None:
+        self.name = name
+        self.registry = registry or CollectorRegistry()
+        self.grpc_errors = Counter("muzero_grpc_errors_total", "gRPC calls that ended with a non-OK code",
+                                   ["side", "method", "code"], registry=self.registry)
+        self.server = grpc.server(
+            futures.ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"{name}-grpc"),
+            interceptors=[_ServerInterceptor(security.token, self.grpc_errors)],
+            options=grpc_options(max_message_bytes))
+        self.health = health.HealthServicer()
+        health_pb2_grpc.add_HealthServicer_to_server(self.health, self.server)
+        address = f"{bind}:{grpc_port}"
+        if security.tls:
+            assert security.tls_key is not None
+            creds = grpc.ssl_server_credentials([(security.tls_key.read_bytes(),
+                                                  security.tls_cert.read_bytes())])
+            self.port = self.server.add_secure_port(address, creds)
+        else:
+            self.port = self.server.add_insecure_port(address)
+        if self.port == 0:
+            raise OSError(f"{name}: cannot bind gRPC to {address}")
+        if bind not in LOOPBACK and not security.protected:
+            log.warning("%s listens on %s without TLS or a token: anyone who can reach this address "
+                        "can call it (give --token-file or --tls-cert/--tls-key)", name, address)
+        self.metrics_port = None
+        if metrics_port is not None:
+            metrics_bind = bind if bind not in ("[::1]",) else "::1"
+            server, _ = start_http_server(metrics_port, addr=metrics_bind, registry=self.registry)
+            self._metrics_server = server
+            self.metrics_port = server.server_port
+        self.stop_event = threading.Event()
+        log.info("%s: gRPC on %s:%d%s, metrics on %s", name, bind, self.port,
+                 " (TLS)" if security.tls else "", self.metrics_port)
+
+    def start(self, service_names: list[str]) -> None:
+        self.server.start()
+        for service in ["", *service_names]:
+            self.health.set(service, health_pb2.HealthCheckResponse.SERVING)
+
+    def stop(self, grace: float = 5.0) -> None:
+        self.health.enter_graceful_shutdown()
+        self.server.stop(grace).wait()
+        if getattr(self, "_metrics_server", None) is not None:
+            self._metrics_server.shutdown()
+            self._metrics_server.server_close()
+
+
+class _TokenClientInterceptor(grpc.UnaryUnaryClientInterceptor, grpc.UnaryStreamClientInterceptor):
+    def __init__(self, token: str) -> None:
+        self.metadata = ("authorization", f"Bearer {token}")
+
+    def _with_token(self, details):
+        metadata = list(details.metadata or []) + [self.metadata]
+        return details._replace(metadata=metadata) if hasattr(details, "_replace") else \
+            _Details(details.method, details.timeout, metadata, details.credentials,
+                     details.wait_for_ready, details.compression)
+
+    def intercept_unary_unary(self, continuation, details, request):
+        return continuation(self._with_token(details), request)
+
+    def intercept_unary_stream(self, continuation, details, request):
+        return continuation(self._with_token(details), request)
+
+
+@dataclass(frozen=True)
+class _Details(grpc.ClientCallDetails):
+    method: str
+    timeout: float | None
+    metadata: list | None
+    credentials: grpc.CallCredentials | None
+    wait_for_ready: bool | None
+    compression: grpc.Compression | None
+
+
+def connect(target: str, security: Security, max_message_bytes: int) -> grpc.Channel:
+    """A channel to `target`, with TLS and the token when the security settings have them."""
+    options = grpc_options(max_message_bytes)
+    if security.tls:
+        ca = (security.tls_ca or security.tls_cert).read_bytes()
+        channel = grpc.secure_channel(target, grpc.ssl_channel_credentials(root_certificates=ca), options)
+    else:
+        channel = grpc.insecure_channel(target, options)
+    if security.token:
+        channel = grpc.intercept_channel(channel, _TokenClientInterceptor(security.token))
+    return channel
+
+
+class Backoff:
+    """Exponential backoff with jitter, for retrying a peer that is away."""
+
+    def __init__(self, initial: float = 0.1, maximum: float = 5.0) -> None:
+        self.initial, self.maximum = initial, maximum
+        self.delay = initial
+
+    def wait(self, stop: threading.Event | None = None) -> None:
+        pause = self.delay * (0.5 + random.random() / 2)
+        if stop is not None:
+            stop.wait(pause)
+        else:
+            time.sleep(pause)
+        self.delay = min(self.delay * 2, self.maximum)
+
+    def reset(self) -> None:
+        self.delay = self.initial

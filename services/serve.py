@@ -1,0 +1,112 @@
+"""`muzero serve NAME`: one service in this process until SIGTERM (or Ctrl-C)."""
+
+from __future__ import annotations
+
+import logging
+import signal
+import threading
+
+from grpc_health.v1 import health_pb2
+
+from muzero_core.networks import NetworkShape
+from muzero_core.self_play import env_spaces
+from services.actor import ActorService
+from services.evaluator import EvaluatorService
+from services.learner import LearnerService
+from services.metrics import ReplayMetrics
+from services.reanalyze import ReanalyzeService
+from services.replay import ReplayServicer
+from services.replay_store import FingerprintMismatch, RedisReplayStore, StoreUnavailable
+from services.runtime import Backoff, ServiceRuntime
+from services.settings import ServiceSettings
+from services.wire import muzero_pb2_grpc as pb_grpc
+from services.wire.fingerprint import FIELDS, make_fingerprint
+
+log = logging.getLogger("muzero.serve")
+
+GRPC_SERVICE_NAMES = {"replay": ["muzero.v1.Replay"], "learner": ["muzero.v1.Parameters"],
+                      "evaluator": ["muzero.v1.Evaluation"], "actor": [], "reanalyze": []}
+WORKERS = {"replay": 32, "learner": 32, "evaluator": 8, "actor": 4, "reanalyze": 4}
+
+
+def _install_signal_handlers(stop: threading.Event) -> None:
+    def handler(signum, frame) -> None:
+        log.info("received %s: shutting down", signal.Signals(signum).name)
+        stop.set()
+    signal.signal(signal.SIGTERM, handler)
+    signal.signal(signal.SIGINT, handler)
+
+
+def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprint, obs_dim: int,
+                  actions: int) -> int:
+    config = settings.config
+    store = RedisReplayStore(settings.redis_url, settings.redis_prefix, config.replay_buffer_size,
+                             obs_dim, actions)
+    metrics = ReplayMetrics(runtime.registry)
+    backoff = Backoff(0.2, 5.0)
+    while not store.ping():  # wait for Redis rather than crash-loop
+        metrics.redis_up.set(0)
+        log.warning("waiting for Redis at %s", settings.redis_url.split("@")[-1])
+        backoff.wait(runtime.stop_event)
+        if runtime.stop_event.is_set():
+            return 0
+    try:
+        store.claim_fingerprint({name: _plain(getattr(fingerprint, name)) for name in FIELDS})
+    except FingerprintMismatch as exc:
+        log.error("%s", exc)
+        return 2
+    servicer = ReplayServicer(config, fingerprint, store, metrics)
+    while True:
+        try:
+            servicer.rebuild()
+            break
+        except StoreUnavailable as exc:
+            log.warning("Redis went away while rebuilding the index (%s): retrying", exc)
+            backoff.wait(runtime.stop_event)
+            if runtime.stop_event.is_set():
+                return 0
+    metrics.redis_up.set(1)
+    pb_grpc.add_ReplayServicer_to_server(servicer, runtime.server)
+    runtime.start(GRPC_SERVICE_NAMES["replay"])
+    serving = True
+    while not runtime.stop_event.wait(2.0):  # health follows Redis
+        up = store.ping()
+        metrics.redis_up.set(int(up))
+        if up != serving:
+            health = health_pb2.HealthCheckResponse
+            status = health.SERVING if up else health.NOT_SERVING
+            for name in ["", *GRPC_SERVICE_NAMES["replay"]]:
+                runtime.health.set(name, status)
+            log.warning("Redis is %s", "back" if up else "unreachable: replay NOT_SERVING")
+            serving = up
+    return 0
+
+
+def _plain(value):
+    return list(value) if not isinstance(value, (str, int, float, bool)) else value
+
+
+def serve(settings: ServiceSettings) -> int:
+    config = settings.config
+    obs_dim, actions = env_spaces(config)
+    shape = NetworkShape.from_config(config, obs_dim, actions)
+    fingerprint = make_fingerprint(config, obs_dim, actions)
+    runtime = ServiceRuntime(settings.service, settings.bind, settings.grpc_port, settings.metrics_port,
+                             settings.security, settings.max_message_bytes, workers=WORKERS[settings.service])
+    _install_signal_handlers(runtime.stop_event)
+    code = 0
+    try:
+        if settings.service == "replay":
+            code = _serve_replay(settings, runtime, fingerprint, obs_dim, actions)
+        else:
+            kinds = {"learner": LearnerService, "actor": ActorService, "reanalyze": ReanalyzeService,
+                     "evaluator": EvaluatorService}
+            service = kinds[settings.service](settings, runtime, fingerprint, shape)
+            runtime.start(GRPC_SERVICE_NAMES[settings.service])
+            service.run()
+            if getattr(service, "fatal", None):
+                code = 1
+    finally:
+        runtime.stop(grace=3.0)
+        log.info("%s stopped", settings.service)
+    return code

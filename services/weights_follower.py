@@ -1,0 +1,95 @@
+"""Keeps a process's copy of the newest weights: long-polls the learner's Parameters service in a
+thread, and keeps the last good weights while the learner is away."""
+
+from __future__ import annotations
+
+import logging
+import threading
+from dataclasses import dataclass
+
+import grpc
+
+from muzero_core.inference import InferenceWeights, export_weights
+from muzero_core.networks import MuZeroNetwork, NetworkShape
+from services.runtime import Backoff
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+from services.wire.codec import WireError, decode_state_dict
+
+log = logging.getLogger("muzero.weights")
+
+POLL_WAIT_S = 5.0
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    version: int
+    step: int
+    training_step: int
+    weights: InferenceWeights
+    network: MuZeroNetwork
+
+
+class WeightsFollower:
+    def __init__(self, channel: grpc.Channel, fingerprint: pb.ConfigFingerprint, shape: NetworkShape,
+                 stop: threading.Event, errors=None, min_interval_s: float = 0.0) -> None:
+        self.stub = pb_grpc.ParametersStub(channel)
+        self.fingerprint = fingerprint
+        self.shape = shape
+        self.stop = stop
+        self.errors = errors  # muzero_grpc_errors_total, for client-side failures
+        self.min_interval_s = min_interval_s
+        self.snapshot: Snapshot | None = None
+        self.newest_version = 0  # the learner's newest, as last heard
+        self.first = threading.Event()
+        self._template = MuZeroNetwork(shape)
+        self.thread = threading.Thread(target=self._run, name="weights", daemon=True)
+
+    def start(self) -> WeightsFollower:
+        self.thread.start()
+        return self
+
+    def wait_first(self) -> Snapshot | None:
+        """Block until the first weights arrive (or stop); None if stopped first."""
+        while not self.first.wait(1.0):
+            if self.stop.is_set():
+                return None
+        return self.snapshot
+
+    def _run(self) -> None:
+        backoff = Backoff(0.2, 5.0)
+        while not self.stop.is_set():
+            since = self.snapshot.version if self.snapshot else 0
+            try:
+                reply = self.stub.GetWeights(pb.GetWeightsRequest(
+                    fingerprint=self.fingerprint, since_version=since, max_wait_s=POLL_WAIT_S),
+                    timeout=POLL_WAIT_S + 10)
+            except grpc.RpcError as exc:
+                code = exc.code()
+                if self.errors is not None:
+                    self.errors.labels(side="client", method="/muzero.v1.Parameters/GetWeights",
+                                       code=code.name).inc()
+                if code in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
+                    log.error("the learner refuses us: %s", exc.details())
+                else:
+                    log.warning("learner unavailable (%s); keeping weights version %d", code.name, since)
+                backoff.wait(self.stop)
+                continue
+            backoff.reset()
+            self.newest_version = max(self.newest_version, reply.version)
+            if reply.updated:
+                try:
+                    state = decode_state_dict(reply.tensors, self._template.state_dict())
+                except WireError as exc:
+                    log.error("ignoring malformed weights version %d: %s", reply.version, exc)
+                    continue
+                network = MuZeroNetwork(self.shape)
+                network.load_state_dict(state)
+                self.snapshot = Snapshot(reply.version, reply.step, reply.training_step,
+                                         export_weights(network), network)
+                if not self.first.is_set():
+                    log.info("first weights: version %d (training step %d)", reply.version,
+                             reply.training_step)
+                self.first.set()
+                if self.min_interval_s:
+                    self.stop.wait(self.min_interval_s)

@@ -1,0 +1,122 @@
+"""Arrays, games, batches and weights to and from the wire messages, checked on the way in.
+
+Every decoder raises `WireError` with the field named when a dtype is not allowed, a shape is
+inconsistent with the bytes, values are not finite or the game's shapes disagree with the config.
+Nothing here unpickles: bytes become arrays only through numpy.frombuffer."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+import torch
+
+from muzero_core.game import GameRecord
+from muzero_core.replay_buffer import Batch
+from services.wire import muzero_pb2 as pb
+
+ALLOWED_DTYPES = {"float32", "float64", "int64", "int32", "uint8", "bool"}
+MAX_ELEMENTS = 1 << 26
+
+
+class WireError(ValueError):
+    """A message is malformed: the text names the field and what is wrong."""
+
+
+def encode_array(array: np.ndarray) -> pb.Tensor:
+    a = np.ascontiguousarray(array)
+    if a.dtype.name not in ALLOWED_DTYPES:
+        raise WireError(f"dtype {a.dtype.name} cannot be sent")
+    return pb.Tensor(dtype=a.dtype.name, shape=list(a.shape), data=a.astype(a.dtype.newbyteorder("<"),
+                                                                          copy=False).tobytes())
+
+
+def decode_array(tensor: pb.Tensor, field: str, dtype: str | None = None,
+                 shape: tuple[int | None, ...] | None = None, finite: bool = False) -> np.ndarray:
+    """The array a Tensor holds; `shape` may use None for any size along an axis."""
+    if tensor.dtype not in ALLOWED_DTYPES:
+        raise WireError(f"{field}: dtype '{tensor.dtype}' is not one of {sorted(ALLOWED_DTYPES)}")
+    if dtype is not None and tensor.dtype != dtype:
+        raise WireError(f"{field}: dtype must be {dtype}, got {tensor.dtype}")
+    dims = tuple(int(d) for d in tensor.shape)
+    if any(d < 0 for d in dims):
+        raise WireError(f"{field}: negative dimension in shape {list(dims)}")
+    count = int(np.prod(dims, dtype=np.int64)) if dims else 1
+    if count > MAX_ELEMENTS:
+        raise WireError(f"{field}: {count} elements is more than the limit {MAX_ELEMENTS}")
+    item = np.dtype(tensor.dtype).newbyteorder("<")
+    if len(tensor.data) != count * item.itemsize:
+        raise WireError(f"{field}: {len(tensor.data)} bytes do not hold shape {list(dims)} of "
+                        f"{tensor.dtype} ({count * item.itemsize} bytes)")
+    if shape is not None and (len(shape) != len(dims) or
+                              any(e is not None and e != d for e, d in zip(shape, dims))):
+        want = ", ".join("*" if e is None else str(e) for e in shape)
+        raise WireError(f"{field}: shape must be [{want}], got {list(dims)}")
+    array = np.frombuffer(tensor.data, dtype=item).reshape(dims).astype(item.newbyteorder("="))
+    if finite and not np.isfinite(array).all():
+        raise WireError(f"{field}: contains NaN or infinity")
+    return array
+
+
+def encode_game(game: GameRecord, game_key: str, actor_id: str = "", weights_version: int = 0) -> pb.Game:
+    return pb.Game(
+        game_key=game_key, observations=encode_array(game.observations.astype(np.float32)),
+        actions=encode_array(game.actions.astype(np.int64)),
+        rewards=encode_array(game.rewards.astype(np.float32)),
+        policies=encode_array(game.policies.astype(np.float32)),
+        root_values=encode_array(game.root_values.astype(np.float32)),
+        terminated=game.terminated, bootstrap_value=game.bootstrap_value,
+        weights_version=weights_version, training_step=game.training_step, actor_id=actor_id)
+
+
+def decode_game(message: pb.Game, observation_dim: int, action_count: int) -> GameRecord:
+    if not message.game_key:
+        raise WireError("game_key: empty (every game needs a unique key)")
+    obs = decode_array(message.observations, "observations", "float32", (None, observation_dim), True)
+    t = obs.shape[0] - 1
+    if t < 1:
+        raise WireError("observations: a game needs at least 2 observations (one step)")
+    game = GameRecord(
+        observations=obs,
+        actions=decode_array(message.actions, "actions", "int64", (t,)),
+        rewards=decode_array(message.rewards, "rewards", "float32", (t,), True),
+        policies=decode_array(message.policies, "policies", "float32", (t, action_count), True),
+        root_values=decode_array(message.root_values, "root_values", "float32", (t,), True),
+        terminated=message.terminated, bootstrap_value=float(message.bootstrap_value),
+        training_step=int(message.training_step))
+    try:
+        game.validate(observation_dim, action_count)
+    except ValueError as exc:
+        raise WireError(str(exc)) from exc
+    return game
+
+
+BATCH_FIELDS = Batch._fields
+
+
+def encode_batch(batch: Batch) -> pb.Batch:
+    return pb.Batch(**{name: encode_array(getattr(batch, name)) for name in BATCH_FIELDS})
+
+
+def decode_batch(message: pb.Batch) -> Batch:
+    return Batch(**{name: decode_array(getattr(message, name), name) for name in BATCH_FIELDS})
+
+
+def encode_state_dict(state: Mapping[str, torch.Tensor]) -> list[pb.NamedTensor]:
+    return [pb.NamedTensor(name=name, tensor=encode_array(t.detach().cpu().numpy()))
+            for name, t in state.items()]
+
+
+def decode_state_dict(tensors, expected: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
+    """Weights from the wire, checked name by name against the local network's state dict."""
+    received = {t.name: t.tensor for t in tensors}
+    missing = sorted(set(expected) - set(received))
+    extra = sorted(set(received) - set(expected))
+    if missing or extra:
+        raise WireError(f"weights: missing {missing}, unexpected {extra}")
+    out = {}
+    for name, local in expected.items():
+        array = decode_array(received[name], f"weights[{name}]", str(local.dtype).removeprefix("torch."),
+                             tuple(local.shape), finite=True)
+        out[name] = torch.from_numpy(array.copy())
+    return out

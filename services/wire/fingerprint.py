@@ -1,0 +1,30 @@
+"""The run's config fingerprint: what peers must agree on to exchange data."""
+
+from __future__ import annotations
+
+from muzero_core.config import MuZeroConfig
+from services.wire import muzero_pb2 as pb
+
+FIELDS = ("env_id", "observation_shape", "action_count", "state_dim", "hidden",
+          "reward_support_size", "value_support_size", "unroll_steps", "td_steps", "discount")
+
+
+def make_fingerprint(config: MuZeroConfig, observation_dim: int, action_count: int) -> pb.ConfigFingerprint:
+    return pb.ConfigFingerprint(
+        env_id=config.env_id, observation_shape=[observation_dim], action_count=action_count,
+        state_dim=config.state_dim, hidden=list(config.hidden),
+        reward_support_size=config.reward_support_size, value_support_size=config.value_support_size,
+        unroll_steps=config.unroll_steps, td_steps=config.td_steps, discount=config.discount)
+
+
+def _value(fp: pb.ConfigFingerprint, name: str) -> object:
+    value = getattr(fp, name)
+    return list(value) if name in ("observation_shape", "hidden") else value
+
+
+def differences(local: pb.ConfigFingerprint, remote: pb.ConfigFingerprint) -> list[str]:
+    """'name: here X, peer Y' for each field that differs; empty when they agree."""
+    if remote.ByteSize() == 0:
+        return ["no config fingerprint in the request"]
+    return [f"{name}: here {_value(local, name)!r}, peer {_value(remote, name)!r}"
+            for name in FIELDS if _value(local, name) != _value(remote, name)]

@@ -1,0 +1,63 @@
+"""Config: presets carry the paper's settings; overrides are typed; bad keys are named."""
+
+from __future__ import annotations
+
+import pytest
+
+from muzero_core.config import ConfigError, from_dict, load_config, parse_override
+
+
+def test_cartpole_preset_has_the_papers_settings() -> None:
+    c = load_config("cartpole")
+    assert (c.env_id, c.discount, c.td_steps, c.unroll_steps, c.state_dim) == \
+        ("CartPole-v1", 0.997, 50, 10, 8)
+    assert (c.batch_size, c.replay_buffer_size, c.num_simulations, c.priority_alpha) == (128, 500, 50, 0.5)
+    assert (c.pb_c_init, c.pb_c_base, c.dirichlet_alpha, c.exploration_fraction) == (1.25, 19652, 0.25, 0.25)
+    assert c.learning_rate(0) == pytest.approx(0.02)
+    assert c.learning_rate(2000) == pytest.approx(0.02 * 0.9 ** 2)
+    assert [c.temperature(s) for s in (0, 4999, 5000, 7499, 7500, 9999)] == [1.0, 1.0, 0.5, 0.5, 0.25, 0.25]
+    assert (c.reconstruction_weight, c.consistency_weight, c.pretrain_steps) == (0.0, 0.0, 0)
+    assert c.reanalyze and c.weight_decay == 1e-4 and c.value_loss_weight == 1.0
+
+
+def test_lunarlander_preset() -> None:
+    c = load_config("lunarlander")
+    assert (c.env_id, c.discount, c.td_steps, c.state_dim, c.batch_size) == \
+        ("LunarLander-v3", 0.999, 30, 10, 64)
+    assert c.learning_rate(20000) == pytest.approx(0.005)
+    assert c.temperature(12345) == 0.35 and c.replay_buffer_size == 2000 and c.hidden == (64,)
+
+
+def test_overrides_are_read_as_yaml_and_typed() -> None:
+    c = load_config("cartpole", ["hidden=[32, 32]", "reanalyze=false", "lr_init=1e-3",
+                                 "reconstruction_weight=1", "pretrain_steps=5000"])
+    assert c.hidden == (32, 32) and c.reanalyze is False and c.lr_init == 0.001
+    assert c.reconstruction_weight == 1.0 and isinstance(c.reconstruction_weight, float)
+    assert parse_override("visit_softmax_temperatures=[[0, 0.5]]") == \
+        ("visit_softmax_temperatures", [[0, 0.5]])
+
+
+@pytest.mark.parametrize(("values", "message"), [
+    ({"replay_size": 3}, "unknown config key 'replay_size'"),
+    ({"hidden": 16}, "config key 'hidden': expected a list"),
+    ({"reanalyze": "yes"}, "config key 'reanalyze': expected true or false"),
+    ({"num_envs": 0}, "config key 'num_envs': must be at least 1"),
+    ({"consistency_weight": -1}, "config key 'consistency_weight': must be 0 or more"),
+    ({"visit_softmax_temperatures": [[10, 1.0]]}, "config key 'visit_softmax_temperatures'"),
+    ({"max_abs_return": 5000.0}, "config key 'value_support_size'"),
+])
+def test_bad_values_name_the_key(values: dict, message: str) -> None:
+    with pytest.raises(ConfigError, match=message.replace("(", r"\(").replace(")", r"\)")):
+        from_dict(values)
+
+
+def test_unknown_source() -> None:
+    with pytest.raises(ConfigError, match="neither a preset"):
+        load_config("no-such-preset")
+    with pytest.raises(ConfigError, match="key=value"):
+        load_config("cartpole", ["batch_size"])
+
+
+def test_round_trip_through_dict() -> None:
+    c = load_config("lunarlander", ["consistency_weight=0.5"])
+    assert from_dict(c.to_dict()) == c

@@ -1,0 +1,112 @@
+"""`muzero train` end to end on CartPole (tiny settings): every output file, resume, pretraining,
+and clear errors for bad config keys."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+TINY = ["--set", "num_simulations=8", "--set", "batch_size=16", "--set", "num_envs=4",
+        "--set", "min_replay_positions=64", "--set", "eval_interval=10", "--set", "eval_episodes=2",
+        "--set", "checkpoint_interval=10", "--set", "unroll_steps=3", "--set", "td_steps=5",
+        "--set", "max_episode_steps=60"]
+
+
+def muzero(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "muzero_cli.main", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def rows(path: Path) -> list[dict[str, str]]:
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def test_short_run_writes_every_file_and_resumes(tmp_path: Path) -> None:
+    out = tmp_path / "run"
+    done = muzero("train", "cartpole", "--steps", "20", "--seed", "3", "--out", str(out), "--quiet",
+                  "--set", "reconstruction_weight=1", "--set", "consistency_weight=0.5", *TINY)
+    assert done.returncode == 0, done.stderr
+    assert json.loads(done.stdout.strip().splitlines()[-1])["steps"] == 20
+
+    config = yaml.safe_load((out / "config.yaml").read_text())
+    assert config["seed"] == 3 and config["reconstruction_weight"] == 1.0
+    assert config["run_info"]["seed"] == 3 and "torch" in config["run_info"]["versions"]
+    assert (out / "eval.csv").read_text().splitlines()[0] == "training_step,reward"
+    evals = rows(out / "eval.csv")
+    assert [int(r["training_step"]) for r in evals] == [0, 10, 20]
+    assert all(float(r["reward"]) > 0 for r in evals)
+    metrics = rows(out / "metrics.csv")
+    assert [int(r["step"]) for r in metrics] == [10, 20]
+    for term in ("total", "reward", "value", "policy", "reconstruction", "consistency"):
+        assert float(metrics[-1][term]) >= 0, term
+    assert float(metrics[-1]["wall_s"]) > 0
+    assert (out / "reward.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert sorted(p.name for p in (out / "checkpoints").glob("*.pt")) == ["step_10.pt", "step_20.pt"]
+
+    resumed = muzero("train", "--resume", str(out), "--steps", "30", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    assert "resumed at step 20" in resumed.stderr
+    metrics = rows(out / "metrics.csv")
+    assert [int(r["step"]) for r in metrics] == [10, 20, 30]
+    assert [int(r["training_step"]) for r in rows(out / "eval.csv")] == [0, 10, 20, 30]
+    assert (out / "checkpoints" / "step_30.pt").exists()
+    assert yaml.safe_load((out / "config.yaml").read_text())["training_steps"] == 30
+
+
+def test_pretraining_steps_are_not_on_the_reward_axis(tmp_path: Path) -> None:
+    out = tmp_path / "pre"
+    done = muzero("train", "cartpole", "--steps", "10", "--out", str(out), "--quiet",
+                  "--set", "pretrain_steps=10", "--set", "reconstruction_weight=1", *TINY)
+    assert done.returncode == 0, done.stderr
+    metrics = rows(out / "metrics.csv")
+    assert [(int(r["step"]), int(r["training_step"])) for r in metrics] == [(10, 0), (20, 10)]
+    assert metrics[0]["value"] == "" and float(metrics[0]["reconstruction"]) > 0
+    assert float(metrics[1]["value"]) > 0
+    assert [int(r["training_step"]) for r in rows(out / "eval.csv")] == [0, 10]
+
+
+@pytest.mark.parametrize(("override", "message"), [
+    ("reconstruction_wieght=1", "unknown config key 'reconstruction_wieght' (did you mean "
+                                "'reconstruction_weight'?)"),
+    ("batch_size=many", "config key 'batch_size': expected an integer"),
+    ("discount=1.5", "config key 'discount': must be in (0, 1]"),
+    ("value_support_size=10", "config key 'value_support_size'"),
+    ("pretrain_steps=100", "config key 'pretrain_steps': pretraining needs"),
+])
+def test_bad_config_fails_naming_the_key(tmp_path: Path, override: str, message: str) -> None:
+    done = muzero("train", "cartpole", "--out", str(tmp_path / "x"), "--set", override)
+    assert done.returncode == 2
+    assert message in done.stderr
+    assert not (tmp_path / "x").exists()
+
+
+def test_config_file_with_unknown_key(tmp_path: Path) -> None:
+    path = tmp_path / "mine.yaml"
+    path.write_text("env_id: CartPole-v1\nconsistency_weigth: 1\n")
+    done = muzero("train", str(path), "--out", str(tmp_path / "y"))
+    assert done.returncode == 2 and "consistency_weigth" in done.stderr
+
+
+def test_help_explains_the_variants() -> None:
+    done = muzero("train", "--help")
+    assert done.returncode == 0 and "--resume" in done.stdout
+    top = muzero("--help")
+    assert "reconstruction_weight" in top.stdout and "pretrain_steps" in top.stdout
+
+
+def test_bench_prints_the_throughputs() -> None:
+    done = muzero("bench", "--quick", timeout=600)
+    assert done.returncode == 0, done.stderr
+    result = json.loads(done.stdout)
+    assert set(result["mcts_simulations_per_s"]) == {"1", "8", "32", "128", "512"}
+    assert all(v > 0 for v in result["mcts_simulations_per_s"].values())
+    for key in ("selfplay_env_steps_per_s", "learner_steps_per_s", "batch_build_ms"):
+        assert result[key] > 0, key
+    assert result["threads"]["torch"] == 1
