@@ -27,6 +27,7 @@ from muzero_core.inference import InferenceWeights
 from muzero_core.learner import Learner
 from muzero_core.loss import TERMS
 from muzero_core.networks import NetworkShape
+from muzero_core.rate_limiter import RateLimiter
 from muzero_core.replay_buffer import ReplayBuffer
 from muzero_core.search import params_from_config
 from muzero_core.self_play import SelfPlay, env_spaces, evaluate, reanalyse
@@ -83,6 +84,9 @@ class EmbeddedTrainer:
             _write_header(self.out / "metrics.csv", METRICS_HEADER)
         self.shared = _Shared(self.learner.export(), self.learner.training_step,
                               env_steps=self.start_env_steps)
+        self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
+                                   config.rate_limit_slack, inserted=self.replay.num_positions,
+                                   sampled=0)
         self.eval_requests: queue.Queue[tuple[int, InferenceWeights] | None] = queue.Queue()
         self.last_eval: float | None = None
         self.best_eval: float | None = None
@@ -111,8 +115,9 @@ class EmbeddedTrainer:
             ratio = c.reanalyze_fraction / max(1.0 - c.reanalyze_fraction, 1e-9)
             played = reanalysed = 0
             while not self.shared.stop:
-                if c.train_steps_per_env_step > 0 and self.shared.env_steps * \
-                        c.train_steps_per_env_step > self.learner.step + c.batch_size:
+                with self.lock:
+                    held = self.limiter.insert_block_reason(self.replay.num_positions)
+                if held is not None:
                     time.sleep(0.001)  # the actor is ahead of the learner: wait for it
                     continue
                 weights, step = self.shared.weights, self.shared.training_step
@@ -123,6 +128,7 @@ class EmbeddedTrainer:
                     with self.lock:
                         for game in games:
                             self.replay.add_game(game)
+                            self.limiter.inserted += game.length
                 if c.reanalyze and reanalysed < ratio * played:
                     with self.lock:
                         picked = self.replay.stalest_game()
@@ -186,10 +192,10 @@ class EmbeddedTrainer:
             while self.learner.step < total:
                 self._raise_thread_error()
                 with self.lock:
-                    ready = self.replay.num_positions >= max(c.min_replay_positions, 1)
-                    ahead = c.train_steps_per_env_step > 0 and \
-                        self.learner.step >= self.shared.env_steps * c.train_steps_per_env_step
-                    batch = self.replay.sample_batch(c.batch_size, rng) if ready and not ahead else None
+                    held = self.limiter.sample_block_reason(self.replay.num_positions)
+                    batch = self.replay.sample_batch(c.batch_size, rng) if held is None else None
+                    if batch is not None:
+                        self.limiter.sampled += 1
                 if batch is None:
                     time.sleep(0.005)
                     continue

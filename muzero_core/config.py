@@ -67,7 +67,8 @@ class MuZeroConfig:
     min_replay_positions: int = 1000  # no training below this many stored positions
     # Self-play and reanalysis
     num_envs: int = 32
-    train_steps_per_env_step: float = 0.0  # upper bound on the learner's pace; 0: no bound
+    train_steps_per_env_step: float = 0.0  # rate limit: training steps per env step; 0: none
+    rate_limit_slack: float = 100.0  # training steps either side may run ahead of that ratio
     reanalyze: bool = True
     reanalyze_fraction: float = 0.25  # share of search batches spent refreshing stored games
     # Evaluation and bookkeeping
@@ -164,7 +165,8 @@ def _validate(c: MuZeroConfig) -> None:
                  "max_abs_return"):
         _check(getattr(c, name) > 0, name, f"must be positive, got {getattr(c, name)}")
     for name in ("weight_decay", "value_loss_weight", "reconstruction_weight",
-                 "consistency_weight", "priority_alpha", "train_steps_per_env_step"):
+                 "consistency_weight", "priority_alpha", "train_steps_per_env_step",
+                 "rate_limit_slack"):
         _check(getattr(c, name) >= 0, name, f"must be 0 or more, got {getattr(c, name)}")
     temps = c.visit_softmax_temperatures
     _check(len(temps) >= 1 and temps[0][0] == 0, "visit_softmax_temperatures",

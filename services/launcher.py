@@ -76,7 +76,7 @@ class LocalStack:
         self._launch("replay", "replay", self.ports["replay"],
                      ["--redis-url", self.redis_url, "--redis-prefix", self.redis_prefix])
         self._launch("learner", "learner", self.ports["learner"],
-                     links + ["--checkpoint-dir", str(self.out / "checkpoints")])
+                     links + ["--checkpoint-dir", str(self.out / "checkpoints"), "--out", str(self.out)])
         self._launch("evaluator", "evaluator", self.ports["evaluator"], links + ["--out", str(self.out)])
         if self.with_reanalyze:
             self._launch("reanalyze", "reanalyze", free_port(), links)

@@ -1,9 +1,11 @@
 """The learner service: pulls batches from replay, trains on the augmented loss (pretraining
 included), pushes priorities back, publishes versioned weights (Parameters service) and writes
-checkpoints; on start it resumes from the newest checkpoint, step and version continuing."""
+checkpoints; on start it resumes from the newest checkpoint, step and version continuing.
+Every 10 steps it appends the loss terms to OUT/learner_metrics.csv."""
 
 from __future__ import annotations
 
+import csv
 import logging
 import os
 import queue
@@ -26,6 +28,7 @@ from services.wire.fingerprint import differences
 
 log = logging.getLogger("muzero.learner")
 
+METRICS_EVERY = 10
 VERSION_FILE = "weights_version_reserved"
 VERSION_RESERVE = 1000
 
@@ -99,6 +102,8 @@ class LearnerService:
         channel = connect(settings.replay_address, settings.security, settings.max_message_bytes)
         self.replay = pb_grpc.ReplayStub(channel)
         self.priorities: queue.Queue[pb.UpdatePrioritiesRequest | None] = queue.Queue(maxsize=64)
+        self.started = time.time()
+        settings.out_dir.mkdir(parents=True, exist_ok=True)
 
     def _read_reserved(self) -> int:
         path = self.settings.checkpoint_dir / VERSION_FILE
@@ -128,6 +133,17 @@ class LearnerService:
         self.learner.load_state_dict(state["learner"])
         self.version = max(self.version, int(state["version"]))
         log.info("resumed from checkpoint: step %d, weights version %d", self.learner.step, self.version)
+
+    def _write_metrics(self, terms: dict[str, float]) -> None:
+        path = self.settings.out_dir / "learner_metrics.csv"
+        new = not path.exists()
+        with open(path, "a", newline="") as f:
+            writer = csv.writer(f)
+            if new:
+                writer.writerow(["step", "training_step", "wall_s", "version", *LOSS_TERMS])
+            writer.writerow([self.learner.step, self.learner.training_step,
+                             round(time.time() - self.started, 3), self.version,
+                             *[terms.get(t, "") for t in LOSS_TERMS]])
 
     def checkpoint(self) -> None:
         state = {"learner": self.learner.state_dict(), "version": self.version}
@@ -212,6 +228,8 @@ class LearnerService:
                 if term in terms:
                     self.metrics.loss.labels(term=term).set(terms[term])
             window_steps += 1
+            if step % METRICS_EVERY == 0:
+                self._write_metrics(terms)
             now = time.perf_counter()
             if now - window_start >= 2.0:
                 self.metrics.steps_per_s.set(window_steps / (now - window_start))

@@ -44,7 +44,8 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                                    unroll_steps=config.unroll_steps, td_steps=config.td_steps,
                                    discount=config.discount, alpha=config.priority_alpha,
                                    beta=config.priority_beta)
-        self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step)
+        self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
+                                   config.rate_limit_slack)
         self.lock = threading.Lock()  # the index and the order of writes to Redis
         self.changed = threading.Condition(self.lock)
         self.rng = np.random.default_rng(config.seed + 4242)

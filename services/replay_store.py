@@ -102,11 +102,13 @@ class RedisReplayStore:
         except (redis.ConnectionError, redis.TimeoutError, redis.BusyLoadingError) as exc:
             raise StoreUnavailable(f"Redis unavailable: {exc}") from exc
 
-    def ping(self) -> bool:
+    def ping(self) -> str | None:
+        """None when Redis answers, else what went wrong (connection refused, bad password...)."""
         try:
-            return bool(self.client.ping())
-        except redis.RedisError:
-            return False
+            self.client.ping()
+            return None
+        except redis.RedisError as exc:
+            return f"{type(exc).__name__}: {exc}"
 
     def claim_fingerprint(self, fingerprint: dict) -> None:
         """Record the run's fingerprint, or refuse if the prefix holds another run's games."""

@@ -3,6 +3,7 @@ gRPC health checking, the Prometheus endpoint, client channels, and backoff for 
 
 from __future__ import annotations
 
+import collections
 import hmac
 import logging
 import random
@@ -60,9 +61,10 @@ def _same_kind(handler: grpc.RpcMethodHandler, unary: Callable, stream: Callable
 class _ServerInterceptor(grpc.ServerInterceptor):
     """Refuses calls without the token (UNAUTHENTICATED) and counts every non-OK code."""
 
-    def __init__(self, token: str | None, errors: Counter) -> None:
+    def __init__(self, token: str | None, errors: Counter, max_message_bytes: int) -> None:
         self.expected = f"Bearer {token}".encode() if token else None
         self.errors = errors
+        self.max_message_bytes = max_message_bytes
 
     def intercept_service(self, continuation, details):
         handler = continuation(details)
@@ -89,8 +91,15 @@ class _ServerInterceptor(grpc.ServerInterceptor):
                 name = code.name if isinstance(code, grpc.StatusCode) else str(code)
                 self.errors.labels(side="server", method=method, code=name).inc()
 
+        def check_size(request, context) -> None:
+            size = request.ByteSize()
+            if size > self.max_message_bytes:
+                context.abort(grpc.StatusCode.INVALID_ARGUMENT,
+                              f"request of {size} bytes is over the limit of {self.max_message_bytes}")
+
         def unary(request, context):
             try:
+                check_size(request, context)
                 return behavior(request, context)
             except Exception:
                 if context.code() is None:  # an unexpected failure: gRPC answers UNKNOWN
@@ -101,6 +110,7 @@ class _ServerInterceptor(grpc.ServerInterceptor):
 
         def stream(request, context):
             try:
+                check_size(request, context)
                 yield from behavior(request, context)
             finally:
                 count(context)
@@ -119,8 +129,10 @@ class ServiceRuntime:
                                    ["side", "method", "code"], registry=self.registry)
         self.server = grpc.server(
             futures.ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"{name}-grpc"),
-            interceptors=[_ServerInterceptor(security.token, self.grpc_errors)],
-            options=grpc_options(max_message_bytes))
+            interceptors=[_ServerInterceptor(security.token, self.grpc_errors, max_message_bytes)],
+            # the transport takes twice the limit, so that a request a little over it gets a
+            # message saying so (INVALID_ARGUMENT) rather than only gRPC's RESOURCE_EXHAUSTED
+            options=grpc_options(2 * max_message_bytes))
         self.health = health.HealthServicer()
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.server)
         address = f"{bind}:{grpc_port}"
@@ -159,31 +171,27 @@ class ServiceRuntime:
             self._metrics_server.server_close()
 
 
+class _Details(collections.namedtuple(
+        "_Details", ("method", "timeout", "metadata", "credentials", "wait_for_ready", "compression")),
+        grpc.ClientCallDetails):
+    pass
+
+
 class _TokenClientInterceptor(grpc.UnaryUnaryClientInterceptor, grpc.UnaryStreamClientInterceptor):
+    """Adds `authorization: Bearer <token>` to every call."""
+
     def __init__(self, token: str) -> None:
         self.metadata = ("authorization", f"Bearer {token}")
 
-    def _with_token(self, details):
-        metadata = list(details.metadata or []) + [self.metadata]
-        return details._replace(metadata=metadata) if hasattr(details, "_replace") else \
-            _Details(details.method, details.timeout, metadata, details.credentials,
-                     details.wait_for_ready, details.compression)
+    def _with_token(self, d):
+        return _Details(d.method, d.timeout, [*(d.metadata or []), self.metadata], d.credentials,
+                        d.wait_for_ready, d.compression)
 
     def intercept_unary_unary(self, continuation, details, request):
         return continuation(self._with_token(details), request)
 
     def intercept_unary_stream(self, continuation, details, request):
         return continuation(self._with_token(details), request)
-
-
-@dataclass(frozen=True)
-class _Details(grpc.ClientCallDetails):
-    method: str
-    timeout: float | None
-    metadata: list | None
-    credentials: grpc.CallCredentials | None
-    wait_for_ready: bool | None
-    compression: grpc.Compression | None
 
 
 def connect(target: str, security: Security, max_message_bytes: int) -> grpc.Channel:

@@ -44,9 +44,9 @@ def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprin
                              obs_dim, actions)
     metrics = ReplayMetrics(runtime.registry)
     backoff = Backoff(0.2, 5.0)
-    while not store.ping():  # wait for Redis rather than crash-loop
+    while (problem := store.ping()) is not None:  # wait for Redis rather than crash-loop
         metrics.redis_up.set(0)
-        log.warning("waiting for Redis at %s", settings.redis_url.split("@")[-1])
+        log.warning("waiting for Redis at %s: %s", settings.redis_url.split("@")[-1], problem)
         backoff.wait(runtime.stop_event)
         if runtime.stop_event.is_set():
             return 0
@@ -70,7 +70,7 @@ def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprin
     runtime.start(GRPC_SERVICE_NAMES["replay"])
     serving = True
     while not runtime.stop_event.wait(2.0):  # health follows Redis
-        up = store.ping()
+        up = store.ping() is None
         metrics.redis_up.set(int(up))
         if up != serving:
             health = health_pb2.HealthCheckResponse

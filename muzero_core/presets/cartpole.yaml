@@ -33,6 +33,7 @@ priority_beta: 1.0
 min_replay_positions: 1000
 num_envs: 32
 train_steps_per_env_step: 0.0
+rate_limit_slack: 100.0
 reanalyze: true
 reanalyze_fraction: 0.25
 eval_interval: 250
