@@ -55,7 +55,7 @@ class ActorService:
             request = pb.AddGamesRequest(fingerprint=self.fingerprint, games=[game])
             while True:
                 try:
-                    self.replay.AddGames(request, timeout=30)
+                    self.replay.AddGames(request, timeout=30, wait_for_ready=True)
                     self.metrics.pushed.inc()
                     backoff.reset()
                     break

@@ -167,7 +167,7 @@ class LearnerService:
         while (request := self.priorities.get()) is not None:
             while not self.runtime.stop_event.is_set():
                 try:
-                    self.replay.UpdatePriorities(request, timeout=10)
+                    self.replay.UpdatePriorities(request, timeout=10, wait_for_ready=True)
                     backoff.reset()
                     break
                 except grpc.RpcError as exc:
@@ -181,7 +181,7 @@ class LearnerService:
         request = pb.SampleBatchRequest(fingerprint=self.fingerprint, batch_size=self.config.batch_size,
                                         max_wait_s=1.0)
         try:
-            reply = self.replay.SampleBatch(request, timeout=15)
+            reply = self.replay.SampleBatch(request, timeout=15, wait_for_ready=True)
         except grpc.RpcError as exc:
             self._client_error("/muzero.v1.Replay/SampleBatch", exc)
             if exc.code() in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):

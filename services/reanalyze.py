@@ -39,7 +39,7 @@ class ReanalyzeService:
 
     def _call(self, method: str, request):
         try:
-            return getattr(self.replay, method)(request, timeout=30)
+            return getattr(self.replay, method)(request, timeout=30, wait_for_ready=True)
         except grpc.RpcError as exc:
             self.runtime.grpc_errors.labels(side="client", method=f"/muzero.v1.Replay/{method}",
                                             code=exc.code().name).inc()

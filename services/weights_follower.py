@@ -63,7 +63,7 @@ class WeightsFollower:
             try:
                 reply = self.stub.GetWeights(pb.GetWeightsRequest(
                     fingerprint=self.fingerprint, since_version=since, max_wait_s=POLL_WAIT_S),
-                    timeout=POLL_WAIT_S + 10)
+                    timeout=POLL_WAIT_S + 10, wait_for_ready=True)
             except grpc.RpcError as exc:
                 code = exc.code()
                 if self.errors is not None:

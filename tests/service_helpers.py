@@ -120,9 +120,14 @@ SERVING = health_pb2.HealthCheckResponse.SERVING
 
 
 def scrape(port: int) -> dict[str, list[tuple[dict[str, str], float]]]:
-    """The samples of a /metrics page, by sample name."""
+    """The samples of a /metrics page by sample name; a family declared without samples yet (a
+    labelled counter nothing has incremented) appears under its declared name with none."""
     text = urllib.request.urlopen(f"http://127.0.0.1:{port}/metrics", timeout=5).read().decode()
     out: dict[str, list[tuple[dict[str, str], float]]] = {}
+    for line in text.splitlines():
+        if line.startswith("# TYPE "):
+            name = line.split()[2]
+            out.setdefault(name if name.endswith("_total") or " counter" not in line else f"{name}_total", [])
     for family in text_string_to_metric_families(text):
         for sample in family.samples:
             out.setdefault(sample.name, []).append((sample.labels, sample.value))
@@ -150,7 +155,8 @@ class ServiceProcess:
     def wait_serving(self, timeout: float = 60, security: Security | None = None) -> None:
         def ready() -> bool:
             if self.process.poll() is not None:
-                raise AssertionError(f"{self.kind} exited with {self.process.returncode}:\n{self.log()[-3000:]}")
+                raise AssertionError(f"{self.kind} exited with {self.process.returncode}:\n"
+                                     f"{self.log()[-3000:]}")
             return health_status(self.grpc_port, security) == SERVING
         wait_for(ready, timeout, f"{self.kind} to serve")
 
@@ -178,7 +184,8 @@ def start_service(kind: str, directory: Path, *, redis_url: str = "", replay_por
     metrics_port = free_port()
     command = [sys.executable, "-m", "muzero_cli.main", "serve", kind, "--preset", "cartpole",
                "--grpc-port", str(grpc_port), "--metrics-port", str(metrics_port),
-               "--replay-address", f"127.0.0.1:{replay_port}", "--learner-address", f"127.0.0.1:{learner_port}",
+               "--replay-address", f"127.0.0.1:{replay_port}",
+               "--learner-address", f"127.0.0.1:{learner_port}",
                "--out", str(directory), "--checkpoint-dir", str(directory / "checkpoints")]
     if redis_url:
         command += ["--redis-url", redis_url, "--redis-prefix", "e2e"]
@@ -194,6 +201,9 @@ def start_service(kind: str, directory: Path, *, redis_url: str = "", replay_por
 
 # in-process replay ------------------------------------------------------------------------------
 
+NO_SECURITY = Security()
+
+
 @dataclass
 class ReplayUnderTest:
     stub: pb_grpc.ReplayStub
@@ -206,7 +216,7 @@ class ReplayUnderTest:
 
 
 @contextlib.contextmanager
-def replay_server(redis_url: str, overrides: list[str] = (), security: Security = Security(),
+def replay_server(redis_url: str, overrides: list[str] = (), security: Security = NO_SECURITY,
                   client_security: Security | None = None, max_message_bytes: int = 8 << 20,
                   insert_wait_s: float = 10.0) -> Iterator[ReplayUnderTest]:
     """A replay service on real gRPC over loopback and real Redis (its own key prefix)."""

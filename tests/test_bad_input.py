@@ -61,7 +61,8 @@ def test_wrong_dtype_shape_and_truncated_arrays(replay) -> None:
             "policies: shape must be [6, 2], got [6, 3]")
     truncated = game_message(rng)
     truncated.rewards.data = truncated.rewards.data[:-2]
-    refused(add(replay, truncated), grpc.StatusCode.INVALID_ARGUMENT, "rewards: 22 bytes do not hold shape [6]")
+    refused(add(replay, truncated), grpc.StatusCode.INVALID_ARGUMENT,
+            "rewards: 22 bytes do not hold shape [6]")
     # one bad game spoils the request: the good one beside it is not stored either
     refused(add(replay, game_message(rng, "good"), wrong_shape), grpc.StatusCode.INVALID_ARGUMENT, "games[1]")
     bad_action = game_message(rng)

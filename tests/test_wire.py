@@ -13,8 +13,15 @@ import torch
 from muzero_core.game import GameRecord
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from services.wire import muzero_pb2 as pb
-from services.wire.codec import (WireError, decode_array, decode_game, decode_state_dict, encode_array,
-                                 encode_game, encode_state_dict)
+from services.wire.codec import (
+    WireError,
+    decode_array,
+    decode_game,
+    decode_state_dict,
+    encode_array,
+    encode_game,
+    encode_state_dict,
+)
 from services.wire.generate import generate
 
 WIRE = Path(__file__).resolve().parents[1] / "services" / "wire"
