@@ -66,6 +66,12 @@ def _up(args: argparse.Namespace) -> int:
                   list(args.set))
 
 
+def _health(args: argparse.Namespace) -> int:
+    from services.health_probe import probe
+
+    return probe(args.address, args.service, args.timeout, args.tls_ca)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="muzero", description=DESCRIPTION,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -114,6 +120,15 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument("--out", default="runs/up", help="logs, checkpoints and eval.csv (default runs/up)")
     up.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
     up.set_defaults(func=_up)
+
+    health = sub.add_parser(
+        "health", help="ask a service's gRPC health check (for container probes)",
+        description="Exits 0 when the service at --address answers SERVING, 1 otherwise.")
+    health.add_argument("--address", default="127.0.0.1:50051", help="host:port of the service")
+    health.add_argument("--service", default="", help="service name to ask about ('' = the server)")
+    health.add_argument("--timeout", type=float, default=3.0, help="seconds to wait for an answer")
+    health.add_argument("--tls-ca", default=None, help="PEM certificates to trust when the service uses TLS")
+    health.set_defaults(func=_health)
     return parser
 
 

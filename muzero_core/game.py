@@ -71,3 +71,9 @@ def n_step_targets(rewards: np.ndarray, root_values: np.ndarray, bootstrap_value
         z += np.where(i < horizon, discount ** i * padded[positions + i], 0.0)
     z += discount ** horizon * values[positions + horizon]
     return z.astype(np.float32)
+
+
+def initial_priorities(game: GameRecord, td_steps: int, discount: float) -> np.ndarray:
+    """|nu_t - z_t|: how far the search's value was from the n-step target when the game was played."""
+    z = n_step_targets(game.rewards, game.root_values, game.bootstrap_value, td_steps, discount)
+    return np.abs(game.root_values - z[:game.length]).astype(np.float32)

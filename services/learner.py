@@ -205,6 +205,7 @@ class LearnerService:
         c = self.config
         total = c.pretrain_steps + c.training_steps
         self.publish()
+        self.metrics.training_step.set(self.learner.training_step)  # a resumed learner shows its step
         pusher = threading.Thread(target=self._push_priorities, name="priorities", daemon=True)
         pusher.start()
         stop = self.runtime.stop_event

@@ -14,6 +14,7 @@ import time
 import grpc
 import numpy as np
 
+from muzero_core.game import initial_priorities
 from muzero_core.rate_limiter import RateLimiter
 from muzero_core.replay_buffer import ReplayBuffer
 from services.metrics import ReplayMetrics
@@ -39,11 +40,8 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.store = store
         self.metrics = metrics
         self.insert_wait_s = insert_wait_s
-        # the store decides eviction; the index follows it
-        self.buffer = ReplayBuffer(self.obs_dim, self.action_count, max_games=1 << 62,
-                                   unroll_steps=config.unroll_steps, td_steps=config.td_steps,
-                                   discount=config.discount, alpha=config.priority_alpha,
-                                   beta=config.priority_beta)
+        self.buffer = self._empty_index()
+        self.needs_rebuild = False  # set when a write's outcome in Redis is unknown
         self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
                                    config.rate_limit_slack)
         self.lock = threading.Lock()  # the index and the order of writes to Redis
@@ -51,16 +49,38 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.rng = np.random.default_rng(config.seed + 4242)
         self.games_added_total = 0
 
+    def _empty_index(self) -> ReplayBuffer:
+        c = self.config  # the store decides eviction; the index follows it
+        return ReplayBuffer(self.obs_dim, self.action_count, max_games=1 << 62,
+                            unroll_steps=c.unroll_steps, td_steps=c.td_steps, discount=c.discount,
+                            alpha=c.priority_alpha, beta=c.priority_beta)
+
     def rebuild(self) -> None:
-        """Load the index from Redis (at start)."""
+        """Load the index from Redis: at start, and after a write whose outcome is unknown."""
         started = time.perf_counter()
         with self.lock:
-            for game_id, game in self.store.load():
-                self.buffer.add_game(game, game_id=game_id)
-            self._refresh_gauges()
+            self._rebuild_locked()
         log.info("index rebuilt from Redis: %d games, %d positions in %.2f s", self.buffer.num_games,
                  self.buffer.num_positions, time.perf_counter() - started)
 
+    def _rebuild_locked(self) -> None:
+        index = self._empty_index()
+        for game_id, game in self.store.load():
+            index.add_game(game, game_id=game_id)
+        self.buffer = index
+        self.needs_rebuild = False
+        self._refresh_gauges()
+
+    def _ensure_index(self, context) -> None:
+        """Called with the lock held: a write that failed midway may have landed in Redis (the
+        reply was lost), so the index is reloaded before it is used again."""
+        if not self.needs_rebuild:
+            return
+        try:
+            self._rebuild_locked()
+            log.info("index reloaded from Redis after a failed write: %d games", self.buffer.num_games)
+        except StoreUnavailable as exc:
+            self._unavailable(context, exc)
     def _refresh_gauges(self) -> None:
         self.metrics.games.set(self.buffer.num_games)
         self.metrics.positions.set(self.buffer.num_positions)
@@ -82,15 +102,18 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         games = []
         for i, message in enumerate(request.games):
             try:
-                games.append((message.game_key, decode_game(message, self.obs_dim, self.action_count),
-                              message.actor_id, int(message.weights_version)))
+                game = decode_game(message, self.obs_dim, self.action_count)
             except WireError as exc:
                 self.metrics.rejected.inc()
                 context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"games[{i}]: {exc}")
+            # stored with the game, so that a rebuilt index samples as this one does
+            game.priorities = initial_priorities(game, self.config.td_steps, self.config.discount)
+            games.append((message.game_key, game, message.actor_id, int(message.weights_version)))
         if len({key for key, *_ in games}) != len(games):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, "two games in one request share a game_key")
         deadline = time.monotonic() + self.insert_wait_s
         with self.changed:
+            self._ensure_index(context)
             while (reason := self.limiter.insert_block_reason(self.buffer.num_positions)) is not None:
                 self.metrics.rate_limited.labels(side="insert").inc()
                 remaining = deadline - time.monotonic()
@@ -100,6 +123,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             try:
                 results = self.store.add_games(games)
             except StoreUnavailable as exc:
+                self.needs_rebuild = True
                 self._unavailable(context, exc)
             self.metrics.redis_up.set(1)
             stored = duplicates = 0
@@ -131,6 +155,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"max_wait_s must be in [0, {MAX_WAIT_S}]")
         deadline = time.monotonic() + request.max_wait_s
         with self.changed:
+            self._ensure_index(context)
             while (reason := self.limiter.sample_block_reason(self.buffer.num_positions)) is not None:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0 or not context.is_active():

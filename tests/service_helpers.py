@@ -177,7 +177,7 @@ class ServiceProcess:
 def start_service(kind: str, directory: Path, *, redis_url: str = "", replay_port: int = 0,
                   learner_port: int = 0, overrides: list[str] | None = None, extra: list[str] | None = None,
                   grpc_port: int | None = None, name: str | None = None,
-                  env: dict[str, str] | None = None) -> ServiceProcess:
+                  env: dict[str, str] | None = None, redis_prefix: str = "e2e") -> ServiceProcess:
     """`muzero serve KIND` as its own process, with the TINY config and the given links."""
     directory.mkdir(parents=True, exist_ok=True)
     grpc_port = grpc_port or free_port()
@@ -188,7 +188,7 @@ def start_service(kind: str, directory: Path, *, redis_url: str = "", replay_por
                "--learner-address", f"127.0.0.1:{learner_port}",
                "--out", str(directory), "--checkpoint-dir", str(directory / "checkpoints")]
     if redis_url:
-        command += ["--redis-url", redis_url, "--redis-prefix", "e2e"]
+        command += ["--redis-url", redis_url, "--redis-prefix", redis_prefix]
     for item in [*TINY, *(overrides or [])]:
         command += ["--set", item]
     command += extra or []
