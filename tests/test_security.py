@@ -1,0 +1,137 @@
+"""Who may talk to whom: the shared token on every call, TLS between real service processes, a
+Redis password, the warning for an unprotected non-loopback bind, and no unpickling anywhere."""
+
+from __future__ import annotations
+
+import logging
+import os
+import subprocess
+from pathlib import Path
+
+import grpc
+import numpy as np
+import pytest
+import torch
+from service_helpers import (
+    RedisServer,
+    add_request,
+    health_status,
+    make_game,
+    metric,
+    replay_server,
+    start_service,
+    wait_for,
+)
+
+from muzero_core.checkpoint import load_latest, save_checkpoint
+from services.replay_store import RedisReplayStore
+from services.runtime import Security, ServiceRuntime, connect
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+
+TOKEN = "correct-horse-battery-staple"
+
+
+def test_calls_without_the_token_or_with_a_wrong_one_change_nothing(redis_server) -> None:
+    rng = np.random.default_rng(0)
+    with replay_server(redis_server.url, ["min_replay_positions=1"], security=Security(token=TOKEN),
+                       client_security=Security()) as r:
+        request = add_request(r.fingerprint, [("g", make_game(5, 0.0, rng))])
+        sample = pb.SampleBatchRequest(fingerprint=r.fingerprint, batch_size=1)
+        for client in (Security(), Security(token="wrong")):
+            channel = connect(f"127.0.0.1:{r.runtime.port}", client, 1 << 20)
+            stub = pb_grpc.ReplayStub(channel)
+            for method, message in (("AddGames", request), ("GetStats", pb.StatsRequest()),
+                                    ("SampleBatch", sample)):
+                with pytest.raises(grpc.RpcError) as err:
+                    getattr(stub, method)(message, timeout=5)
+                assert err.value.code() == grpc.StatusCode.UNAUTHENTICATED
+                assert "token" in err.value.details()
+            channel.close()
+        assert r.store.game_ids() == [] and r.servicer.buffer.num_games == 0
+        assert health_status(r.runtime.port) == 1  # health needs no token (probes carry none)
+        channel = connect(f"127.0.0.1:{r.runtime.port}", Security(token=TOKEN), 1 << 20)
+        assert pb_grpc.ReplayStub(channel).AddGames(request, timeout=5).stored == 1
+        channel.close()
+        assert len(r.store.game_ids()) == 1
+        refused = r.runtime.grpc_errors.labels(side="server", method="/muzero.v1.Replay/AddGames",
+                                               code="UNAUTHENTICATED")
+        assert refused._value.get() == 2
+
+
+def make_certificate(directory: Path) -> tuple[Path, Path]:
+    cert, key = directory / "cert.pem", directory / "key.pem"
+    subprocess.run(["openssl", "req", "-x509", "-newkey", "rsa:2048", "-nodes", "-days", "1", "-subj",
+                    "/CN=localhost", "-addext", "subjectAltName=DNS:localhost,IP:127.0.0.1",
+                    "-keyout", str(key), "-out", str(cert)], check=True, capture_output=True)
+    return cert, key
+
+
+def test_a_tls_configured_set_of_services_trains_end_to_end(redis_server, tmp_path) -> None:
+    cert, key = make_certificate(tmp_path)
+    tls = ["--tls-cert", str(cert), "--tls-key", str(key)]
+    env = {**os.environ, "MUZERO_TOKEN": TOKEN}
+    prefix = "tls"
+    replay = start_service("replay", tmp_path, redis_url=redis_server.url, redis_prefix=prefix, extra=tls,
+                           env=env)
+    learner = start_service("learner", tmp_path, replay_port=replay.grpc_port, extra=tls, env=env)
+    actor = start_service("actor", tmp_path, replay_port=replay.grpc_port, learner_port=learner.grpc_port,
+                          extra=tls, env=env)
+    secure = Security(token=TOKEN, tls_cert=cert, tls_ca=cert)
+    try:
+        for service in (replay, learner, actor):
+            service.wait_serving(security=secure)
+        wait_for(lambda: metric(learner.metrics(), "muzero_learner_training_step") >= 20, 120,
+                 "the learner to train on games the actor sent over TLS")
+        assert metric(actor.metrics(), "muzero_actor_weights_version") >= 1
+        # a plaintext client gets nowhere
+        assert health_status(replay.grpc_port, Security()) is None
+    finally:
+        for service in (actor, learner, replay):
+            service.terminate()
+        RedisReplayStore(redis_server.url, prefix, 500, 4, 2).clear()
+    for service in (actor, learner, replay):
+        assert "without TLS or a token" not in service.log()
+
+
+def test_redis_with_a_password(tmp_path) -> None:
+    redis = RedisServer(tmp_path / "redis", password="s3cr3t").start()
+    try:
+        rng = np.random.default_rng(1)
+        with replay_server(redis.url, ["min_replay_positions=1"]) as r:
+            assert r.stub.AddGames(add_request(r.fingerprint, [("g", make_game(5, 0.0, rng))]),
+                                   timeout=5).stored == 1
+        wrong = redis.url.replace("s3cr3t", "nope")
+        replay = start_service("replay", tmp_path, redis_url=wrong, redis_prefix="pw")
+        try:
+            wait_for(lambda: "waiting for Redis" in replay.log(), 60, "the replay to report the bad password")
+            assert "AuthenticationError" in replay.log() or "password" in replay.log().lower()
+            assert replay.process.poll() is None  # waits for Redis rather than crash-looping
+        finally:
+            replay.terminate()
+    finally:
+        redis.stop()
+
+
+def test_unprotected_bind_beyond_loopback_is_logged(caplog) -> None:
+    with caplog.at_level(logging.WARNING, logger="muzero.runtime"):
+        ServiceRuntime("replay", "0.0.0.0", 0, None, Security(), 1 << 20).stop(0)
+        assert "without TLS or a token" in caplog.text
+        caplog.clear()
+        ServiceRuntime("replay", "0.0.0.0", 0, None, Security(token=TOKEN), 1 << 20).stop(0)
+        ServiceRuntime("replay", "127.0.0.1", 0, None, Security(), 1 << 20).stop(0)
+        assert "without TLS or a token" not in caplog.text
+
+
+class Payload:
+    def __reduce__(self):
+        return (os.system, ("echo pwned > /tmp/pwned-by-checkpoint",))
+
+
+def test_checkpoints_are_read_without_unpickling_code(tmp_path: Path) -> None:
+    save_checkpoint(tmp_path, 1, {"learner": {"step": 1}})
+    assert load_latest(tmp_path)[0]["learner"]["step"] == 1
+    torch.save({"learner": Payload()}, tmp_path / "step_2.pt")
+    with pytest.raises(Exception, match="[Ww]eights only load failed|Unsupported"):
+        load_latest(tmp_path)
+    assert not Path("/tmp/pwned-by-checkpoint").exists()
