@@ -78,7 +78,7 @@ def test_zero_weights_give_exactly_muzero() -> None:
     net.zero_grad()
     reference = plain_muzero_loss(net, b, 0.75)
     reference.backward()
-    assert float(out.total.detach()) == pytest.approx(float(reference), rel=1e-6)
+    assert float(out.total.detach()) == pytest.approx(float(reference.detach()), rel=1e-6)
     for name, g in grads(net).items():
         torch.testing.assert_close(ours[name], g, rtol=1e-5, atol=1e-7, msg=name)
     assert set(out.terms) == {"reward", "value", "policy", "total"}
