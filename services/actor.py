@@ -15,14 +15,11 @@ import uuid
 import grpc
 
 from muzero_core.game import GameRecord
-from muzero_core.networks import NetworkShape
 from muzero_core.self_play import SelfPlay
+from services.context import ServiceContext
 from services.metrics import ActorMetrics
-from services.runtime import Backoff, ServiceRuntime, connect
-from services.settings import ServiceSettings
-from services.weights_follower import WeightsFollower
+from services.runtime import Backoff
 from services.wire import muzero_pb2 as pb
-from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_game
 
 log = logging.getLogger("muzero.actor")
@@ -32,18 +29,15 @@ DRAIN_TIMEOUT_S = 10.0
 
 
 class ActorService:
-    def __init__(self, settings: ServiceSettings, runtime: ServiceRuntime, fingerprint: pb.ConfigFingerprint,
-                 shape: NetworkShape) -> None:
-        self.settings = settings
-        self.config = settings.config
-        self.runtime = runtime
-        self.fingerprint = fingerprint
-        self.metrics = ActorMetrics(runtime.registry)
-        self.stop = runtime.stop_event
-        learner = connect(settings.learner_address, settings.security, settings.max_message_bytes)
-        self.weights = WeightsFollower(learner, fingerprint, shape, self.stop, runtime.grpc_errors)
-        replay = connect(settings.replay_address, settings.security, settings.max_message_bytes)
-        self.replay = pb_grpc.ReplayStub(replay)
+    def __init__(self, ctx: ServiceContext) -> None:
+        self.settings = ctx.settings
+        self.config = ctx.config
+        self.fingerprint = ctx.fingerprint
+        self.ctx = ctx
+        self.metrics = ActorMetrics(ctx.runtime.registry)
+        self.stop = ctx.stop
+        self.weights = ctx.follow_weights()
+        self.replay = ctx.replay_stub()
         self.pending: queue.Queue[pb.Game | None] = queue.Queue(maxsize=MAX_PENDING_GAMES)
         self.push_done = threading.Event()
         self.fatal: str | None = None
@@ -61,8 +55,7 @@ class ActorService:
                     break
                 except grpc.RpcError as exc:
                     code = exc.code()
-                    self.runtime.grpc_errors.labels(side="client", method="/muzero.v1.Replay/AddGames",
-                                                    code=code.name).inc()
+                    self.ctx.count_client_error("/muzero.v1.Replay/AddGames", exc)
                     if code == grpc.StatusCode.INVALID_ARGUMENT:
                         log.error("replay refused game %s as malformed: %s", game.game_key, exc.details())
                         break

@@ -11,12 +11,9 @@ import time
 
 import numpy as np
 
-from muzero_core.networks import NetworkShape
 from muzero_core.self_play import evaluate
+from services.context import ServiceContext
 from services.metrics import EvaluatorMetrics
-from services.runtime import ServiceRuntime, connect
-from services.settings import ServiceSettings
-from services.weights_follower import WeightsFollower
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 
@@ -38,17 +35,15 @@ class EvaluationServicer(pb_grpc.EvaluationServicer):
 
 
 class EvaluatorService:
-    def __init__(self, settings: ServiceSettings, runtime: ServiceRuntime, fingerprint: pb.ConfigFingerprint,
-                 shape: NetworkShape) -> None:
-        self.settings = settings
-        self.config = settings.config
-        self.metrics = EvaluatorMetrics(runtime.registry)
-        self.stop = runtime.stop_event
-        learner = connect(settings.learner_address, settings.security, settings.max_message_bytes)
-        self.weights = WeightsFollower(learner, fingerprint, shape, self.stop, runtime.grpc_errors)
+    def __init__(self, ctx: ServiceContext) -> None:
+        self.settings = ctx.settings
+        self.config = ctx.config
+        self.metrics = EvaluatorMetrics(ctx.runtime.registry)
+        self.stop = ctx.stop
+        self.weights = ctx.follow_weights()
         self.curve = EvaluationServicer()
-        pb_grpc.add_EvaluationServicer_to_server(self.curve, runtime.server)
-        self.csv_path = settings.out_dir / "eval.csv"
+        pb_grpc.add_EvaluationServicer_to_server(self.curve, ctx.runtime.server)
+        self.csv_path = ctx.settings.out_dir / "eval.csv"
 
     def _last_evaluated_step(self) -> int | None:
         if not self.csv_path.exists():

@@ -17,10 +17,9 @@ import torch
 
 from muzero_core.checkpoint import load_latest, save_checkpoint
 from muzero_core.learner import Learner
-from muzero_core.networks import NetworkShape
+from services.context import ServiceContext
 from services.metrics import LOSS_TERMS, LearnerMetrics
-from services.runtime import Backoff, ServiceRuntime, connect
-from services.settings import ServiceSettings
+from services.runtime import Backoff
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_batch, encode_array, encode_state_dict
@@ -86,24 +85,24 @@ class ParametersServicer(pb_grpc.ParametersServicer):
 
 
 class LearnerService:
-    def __init__(self, settings: ServiceSettings, runtime: ServiceRuntime, fingerprint: pb.ConfigFingerprint,
-                 shape: NetworkShape) -> None:
-        self.settings = settings
-        self.config = settings.config
-        self.runtime = runtime
-        self.fingerprint = fingerprint
-        self.metrics = LearnerMetrics(runtime.registry)
+    def __init__(self, ctx: ServiceContext) -> None:
+        self.ctx = ctx
+        self.settings = ctx.settings
+        self.config = ctx.config
+        self.runtime = ctx.runtime
+        self.fingerprint = ctx.fingerprint
+        self.metrics = LearnerMetrics(ctx.runtime.registry)
         torch.set_num_threads(1)
-        self.learner = Learner(self.config, shape, self.config.seed)
+        self.learner = Learner(self.config, ctx.shape, self.config.seed)
         self.version = 0
         self._resume()
-        self.parameters = ParametersServicer(fingerprint)
-        pb_grpc.add_ParametersServicer_to_server(self.parameters, runtime.server)
-        channel = connect(settings.replay_address, settings.security, settings.max_message_bytes)
-        self.replay = pb_grpc.ReplayStub(channel)
+        self.metrics.training_step.set(self.learner.training_step)  # shown before serving starts
+        self.parameters = ParametersServicer(ctx.fingerprint)
+        pb_grpc.add_ParametersServicer_to_server(self.parameters, ctx.runtime.server)
+        self.replay = ctx.replay_stub()
         self.priorities: queue.Queue[pb.UpdatePrioritiesRequest | None] = queue.Queue(maxsize=64)
         self.started = time.time()
-        settings.out_dir.mkdir(parents=True, exist_ok=True)
+        ctx.settings.out_dir.mkdir(parents=True, exist_ok=True)
 
     def _read_reserved(self) -> int:
         path = self.settings.checkpoint_dir / VERSION_FILE
@@ -159,9 +158,6 @@ class LearnerService:
                                 self.learner.network.state_dict())
         self.metrics.version.set(self.version)
 
-    def _client_error(self, method: str, exc: grpc.RpcError) -> None:
-        self.runtime.grpc_errors.labels(side="client", method=method, code=exc.code().name).inc()
-
     def _push_priorities(self) -> None:
         backoff = Backoff()
         while (request := self.priorities.get()) is not None:
@@ -171,7 +167,7 @@ class LearnerService:
                     backoff.reset()
                     break
                 except grpc.RpcError as exc:
-                    self._client_error("/muzero.v1.Replay/UpdatePriorities", exc)
+                    self.ctx.count_client_error("/muzero.v1.Replay/UpdatePriorities", exc)
                     if exc.code() in (grpc.StatusCode.INVALID_ARGUMENT, grpc.StatusCode.FAILED_PRECONDITION):
                         log.error("replay refused priorities: %s", exc.details())
                         break
@@ -183,7 +179,7 @@ class LearnerService:
         try:
             reply = self.replay.SampleBatch(request, timeout=15, wait_for_ready=True)
         except grpc.RpcError as exc:
-            self._client_error("/muzero.v1.Replay/SampleBatch", exc)
+            self.ctx.count_client_error("/muzero.v1.Replay/SampleBatch", exc)
             if exc.code() in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
                 log.error("replay refuses the learner: %s", exc.details())
             else:
@@ -205,7 +201,6 @@ class LearnerService:
         c = self.config
         total = c.pretrain_steps + c.training_steps
         self.publish()
-        self.metrics.training_step.set(self.learner.training_step)  # a resumed learner shows its step
         pusher = threading.Thread(target=self._push_priorities, name="priorities", daemon=True)
         pusher.start()
         stop = self.runtime.stop_event

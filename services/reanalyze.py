@@ -9,40 +9,33 @@ import time
 import grpc
 import numpy as np
 
-from muzero_core.networks import NetworkShape
 from muzero_core.search import params_from_config
 from muzero_core.self_play import reanalyse
+from services.context import ServiceContext
 from services.metrics import ReanalyzeMetrics
-from services.runtime import Backoff, ServiceRuntime, connect
-from services.settings import ServiceSettings
-from services.weights_follower import WeightsFollower
+from services.runtime import Backoff
 from services.wire import muzero_pb2 as pb
-from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_array, encode_array
 
 log = logging.getLogger("muzero.reanalyze")
 
 
 class ReanalyzeService:
-    def __init__(self, settings: ServiceSettings, runtime: ServiceRuntime, fingerprint: pb.ConfigFingerprint,
-                 shape: NetworkShape) -> None:
-        self.settings = settings
-        self.runtime = runtime
-        self.fingerprint = fingerprint
-        self.shape = shape
-        self.metrics = ReanalyzeMetrics(runtime.registry)
-        self.stop = runtime.stop_event
-        learner = connect(settings.learner_address, settings.security, settings.max_message_bytes)
-        self.weights = WeightsFollower(learner, fingerprint, shape, self.stop, runtime.grpc_errors)
-        self.replay = pb_grpc.ReplayStub(connect(settings.replay_address, settings.security,
-                                                 settings.max_message_bytes))
+    def __init__(self, ctx: ServiceContext) -> None:
+        self.ctx = ctx
+        self.settings = ctx.settings
+        self.fingerprint = ctx.fingerprint
+        self.shape = ctx.shape
+        self.metrics = ReanalyzeMetrics(ctx.runtime.registry)
+        self.stop = ctx.stop
+        self.weights = ctx.follow_weights()
+        self.replay = ctx.replay_stub()
 
     def _call(self, method: str, request):
         try:
             return getattr(self.replay, method)(request, timeout=30, wait_for_ready=True)
         except grpc.RpcError as exc:
-            self.runtime.grpc_errors.labels(side="client", method=f"/muzero.v1.Replay/{method}",
-                                            code=exc.code().name).inc()
+            self.ctx.count_client_error(f"/muzero.v1.Replay/{method}", exc)
             log.warning("replay %s failed (%s): %s", method, exc.code().name, exc.details())
             return None
 

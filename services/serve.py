@@ -11,6 +11,7 @@ from grpc_health.v1 import health_pb2
 from muzero_core.networks import NetworkShape
 from muzero_core.self_play import env_spaces
 from services.actor import ActorService
+from services.context import ServiceContext
 from services.evaluator import EvaluatorService
 from services.learner import LearnerService
 from services.metrics import ReplayMetrics
@@ -101,7 +102,7 @@ def serve(settings: ServiceSettings) -> int:
         else:
             kinds = {"learner": LearnerService, "actor": ActorService, "reanalyze": ReanalyzeService,
                      "evaluator": EvaluatorService}
-            service = kinds[settings.service](settings, runtime, fingerprint, shape)
+            service = kinds[settings.service](ServiceContext(settings, runtime, fingerprint, shape))
             runtime.start(GRPC_SERVICE_NAMES[settings.service])
             service.run()
             if getattr(service, "fatal", None):

@@ -1,0 +1,47 @@
+"""What a service is handed: its settings, its server side, the run's fingerprint and network
+shape, and the client connections every service opens the same way."""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass
+
+import grpc
+
+from muzero_core.config import MuZeroConfig
+from muzero_core.networks import NetworkShape
+from services.runtime import ServiceRuntime, connect
+from services.settings import ServiceSettings
+from services.weights_follower import WeightsFollower
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+
+
+@dataclass(frozen=True)
+class ServiceContext:
+    settings: ServiceSettings
+    runtime: ServiceRuntime
+    fingerprint: pb.ConfigFingerprint
+    shape: NetworkShape
+
+    @property
+    def config(self) -> MuZeroConfig:
+        return self.settings.config
+
+    @property
+    def stop(self) -> threading.Event:
+        return self.runtime.stop_event
+
+    def _channel(self, address: str) -> grpc.Channel:
+        return connect(address, self.settings.security, self.settings.max_message_bytes)
+
+    def replay_stub(self) -> pb_grpc.ReplayStub:
+        return pb_grpc.ReplayStub(self._channel(self.settings.replay_address))
+
+    def follow_weights(self) -> WeightsFollower:
+        """Newest weights from the learner, in a background thread (call .start())."""
+        return WeightsFollower(self._channel(self.settings.learner_address), self.fingerprint, self.shape,
+                               self.stop, self.runtime.grpc_errors)
+
+    def count_client_error(self, method: str, exc: grpc.RpcError) -> None:
+        self.runtime.grpc_errors.labels(side="client", method=method, code=exc.code().name).inc()
