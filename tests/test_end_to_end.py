@@ -7,7 +7,7 @@ import csv
 import time
 import uuid
 
-from service_helpers import SERVING, TINY, health_status, metric, scrape, wait_for
+from service_helpers import SERVING, TINY, free_port, health_status, metric, scrape, wait_for
 
 from services.launcher import LocalStack
 
@@ -71,8 +71,22 @@ def test_every_service_in_its_own_process(redis_server, tmp_path) -> None:
             values = [float(r[term]) for r in metrics]
             assert sum(values[-3:]) < 0.7 * sum(values[:3]), (term, values)
 
+        # actors may join and leave while the run goes on
+        stack.find("actor-1").process.terminate()
+        links = ["--replay-address", f"127.0.0.1:{stack.ports['replay']}",
+                 "--learner-address", f"127.0.0.1:{stack.ports['learner']}", "--actor-id", "late"]
+        late = stack._launch("actor-late", "actor", free_port(), links)
+
+        def late_games() -> bool:
+            ids = client.lrange(f"{prefix}:order", -20, -1)
+            return any(client.hget(f"{prefix}:game:{int(i)}", "actor_id") == b"late" for i in ids)
+        wait_for(late_games, 90, "games from an actor that joined late")
+        assert stack.find("actor-1").process.wait(30) == 0 and late.process.poll() is None
+
         # every service's /metrics has its metrics
         for launched in stack.launched:
+            if launched.process.poll() is not None:
+                continue
             samples = scrape(launched.metrics_port)
             for name in EXPECTED_METRICS[launched.kind]:
                 assert name in samples, f"{launched.name} lacks {name}"
