@@ -129,6 +129,31 @@ def build_parser() -> argparse.ArgumentParser:
     health.add_argument("--timeout", type=float, default=3.0, help="seconds to wait for an answer")
     health.add_argument("--tls-ca", default=None, help="PEM certificates to trust when the service uses TLS")
     health.set_defaults(func=_health)
+
+    from muzero_cli import diagnose_command, experiment_command, report_command
+
+    experiment = sub.add_parser(
+        "experiment", help="a grid of variants x seeds of `muzero train` runs, in parallel",
+        description="Runs every variant x seed of a grid (a preset: paper-cartpole, "
+        "paper-lunarlander, or a YAML file) as `muzero train` subprocesses, up to --jobs at once. "
+        "Rerunning skips finished runs and resumes interrupted ones. Writes the paper's results "
+        "layout (<variant>/<env>/lr<weight>.csv) and the report.")
+    experiment_command.add_arguments(experiment)
+    experiment.set_defaults(func=experiment_command.run)
+
+    report = sub.add_parser(
+        "report", help="the paper's table and figures from a results folder",
+        description="Mean and std of total reward over the final 500 training steps across seeds "
+        "(the paper's table) and its four figures with bands across seeds, in report.md.")
+    report_command.add_arguments(report)
+    report.set_defaults(func=report_command.run)
+
+    diagnose = sub.add_parser(
+        "diagnose", help="state consistency and prediction errors when unrolling past K",
+        description="Unrolls trained runs' dynamics for k = 0..3K on their stored replay: state "
+        "consistency, reward and value errors, reconstruction error; tables and plots.")
+    diagnose_command.add_arguments(diagnose)
+    diagnose.set_defaults(func=diagnose_command.run)
     return parser
 
 

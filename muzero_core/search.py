@@ -18,6 +18,7 @@ from typing import NamedTuple
 import numba as nb
 import numpy as np
 
+from muzero_core.config import MuZeroConfig
 from muzero_core.inference import JIT, InferenceWeights, initial_inference, recurrent_inference
 
 
@@ -261,6 +262,6 @@ def choose_actions(visit_counts: np.ndarray, temperature: float,
     return np.minimum((p.cumsum(1) < u).sum(1), p.shape[1] - 1)
 
 
-def params_from_config(config) -> SearchParams:
+def params_from_config(config: MuZeroConfig) -> SearchParams:
     return SearchParams(config.num_simulations, config.discount, config.pb_c_init,
                         config.pb_c_base, config.dirichlet_alpha, config.exploration_fraction)

@@ -11,6 +11,7 @@ import queue
 import threading
 import time
 import uuid
+import zlib
 
 import grpc
 
@@ -85,7 +86,9 @@ class ActorService:
         log.info("actor %s: %d environments of %s; waiting for the learner's first weights",
                  self.settings.actor_id, self.settings.num_envs, c.env_id)
         snapshot = self.weights.wait_first()
-        play = SelfPlay(c, self.settings.num_envs, seed=hash(self.settings.actor_id) % (2 ** 31))
+        # a stable seed per actor name (str hashes change from process to process)
+        seed = (c.seed * 1_000_003 + zlib.crc32(self.settings.actor_id.encode())) % (2 ** 31)
+        play = SelfPlay(c, self.settings.num_envs, seed=seed)
         window_start, window_steps = time.perf_counter(), 0
         while snapshot is not None and not self.stop.is_set():
             snapshot = self.weights.snapshot

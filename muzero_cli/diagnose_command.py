@@ -1,0 +1,187 @@
+"""`muzero diagnose RUN_DIR [RUN_DIR ...]`: unroll the trained model past K steps on the replay of
+each run's newest checkpoint (the computation is muzero_core/diagnostics.py) and write
+diagnostics.csv, diagnostics.md and three plots: consistency.png, prediction.png and
+reconstruction.png. Runs with the same label (by default the paper's name of their variant,
+e.g. all seeds of l^g + l^c) are averaged, with their std across runs."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+from muzero_core.config import ConfigError, MuZeroConfig
+
+SAMPLES = 1000
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("runs", nargs="+", metavar="RUN_DIR", help="run directories of `muzero train`")
+    parser.add_argument("--out", help="output folder (default RUN_DIR/diagnostics; needed for several runs)")
+    parser.add_argument("--label", action="append", default=[],
+                        help="a label per run, in order (default: the paper's name of its variant)")
+    parser.add_argument("--samples", type=int, default=SAMPLES,
+                        help=f"stored positions to unroll from, per run (default {SAMPLES})")
+    parser.add_argument("--horizon", type=int, help="unroll steps (default 3K, K = the run's unroll_steps)")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the position sample")
+
+
+@dataclass
+class RunDiagnostics:
+    run_dir: Path
+    label: str
+    config: MuZeroConfig
+    step: int
+    rows: list[dict[str, float]]
+
+
+def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | None,
+                 seed: int) -> RunDiagnostics:
+    from muzero_cli.embedded_trainer import load_run_config
+    from muzero_cli.experiments.grid import paper_label
+    from muzero_core.checkpoint import load_latest
+    from muzero_core.diagnostics import replay_for_horizon, sample_windows, unroll_errors
+    from muzero_core.networks import MuZeroNetwork, NetworkShape
+
+    if not (run_dir / "config.yaml").is_file():
+        raise ConfigError(f"{run_dir}: no config.yaml there (not a run directory)")
+    config = load_run_config(run_dir)
+    found = load_latest(run_dir / "checkpoints")
+    if found is None or found[1] is None:
+        raise ConfigError(f"{run_dir}: no checkpoint with a stored replay buffer in checkpoints/")
+    state, arrays = found
+    shape = NetworkShape.from_config(config, arrays["obs"].shape[1], arrays["policy"].shape[1])
+    network = MuZeroNetwork(shape)
+    network.load_state_dict(state["learner"]["model"])
+    network.eval()
+    replay = replay_for_horizon(arrays, config, horizon or 3 * config.unroll_steps)
+    batch = sample_windows(replay, samples, seed)
+    rows = unroll_errors(network, batch, config.unroll_steps, seed)
+    return RunDiagnostics(run_dir, label or paper_label(config), config, int(state["learner"]["step"]),
+                          rows)
+
+
+def _write_csv(path: Path, rows: list[dict], first: list[str]) -> None:
+    keys = first + [k for k in rows[0] if k not in first]
+    with open(path, "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=keys)
+        writer.writeheader()
+        writer.writerows(rows)
+
+
+def _fmt(value: float, digits: int = 3) -> str:
+    return "–" if value is None or (isinstance(value, float) and math.isnan(value)) else f"{value:.{digits}f}"
+
+
+def _markdown(groups: dict[str, list[dict]], runs: list[RunDiagnostics]) -> str:
+    lines = ["# Diagnostics: unrolling the dynamics past K", "",
+             "From the replay buffer of each run's newest checkpoint. Per k: mean over positions "
+             "whose o_{t+k} exists; with several runs of one label, the mean over runs. Rows marked * "
+             "lie beyond the K steps the model was trained to unroll.", "",
+             "- consistency: ||s^k_t - h(o_{t+k})|| with s^k_t = g^k(h(o_t)) (spread: the distance "
+             "between h of two unrelated observations, for scale)",
+             "- reward / value: absolute error of r^k against the real reward u_{t+k-1} and of v^k "
+             "against the n-step return z_{t+k} (in brackets: v from h(o_{t+k}) directly)",
+             "- reconstruction: MSE of h^-1(s^k_t) against o_{t+k} (in brackets: of h^-1(h(o_{t+k})))",
+             "", "| run | label | checkpoint step | K |", "| --- | --- | --- | --- |"]
+    lines += [f"| {r.run_dir} | {r.label} | {r.step} | {r.config.unroll_steps} |" for r in runs]
+    for label, rows in groups.items():
+        untrained = all(r.config.reconstruction_weight == 0 for r in runs if r.label == label)
+        note = " (h^-1 untrained: w_g = 0)" if untrained else ""
+        lines += ["", f"## {label} ({rows[0]['runs']} run{'s' if rows[0]['runs'] > 1 else ''})", "",
+                  f"| k | positions | consistency | spread | reward error | value error | "
+                  f"reconstruction{note} |", "| --- | --- | --- | --- | --- | --- | --- |"]
+        for r in rows:
+            k = f"{int(r['k'])}{'' if r['trained'] else '*'}"
+            value = f"{_fmt(r['value_mae'], 2)} ({_fmt(r['value_mae_representation'], 2)})"
+            recon = f"{_fmt(r['reconstruction_mse'], 4)} ({_fmt(r['reconstruction_mse_representation'], 4)})"
+            lines.append(f"| {k} | {int(r['count'])} | {_fmt(r['consistency_l2'])} | "
+                         f"{_fmt(r['state_spread_l2'])} | {_fmt(r['reward_mae'])} | {value} | {recon} |")
+    return "\n".join(lines) + "\n"
+
+
+def _plot(out: Path, groups: dict[str, list[dict]], runs: list[RunDiagnostics]) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    from muzero_cli.experiments.grid import plot_label
+
+    unrolls = sorted({r.config.unroll_steps for r in runs})
+    colours = dict(zip(groups, plt.get_cmap("tab10").colors))
+    trained_reconstruction = {r.label for r in runs if r.config.reconstruction_weight > 0}
+
+    def line(ax, label: str, rows: list[dict], name: str, dashed: str | None = None) -> None:
+        k = np.array([r["k"] for r in rows])
+        mean = np.array([r[name] for r in rows], np.float64)
+        std = np.array([r[f"{name}_std"] for r in rows], np.float64)
+        ax.plot(k, mean, color=colours[label], marker=".", label=plot_label(label))
+        if rows[0]["runs"] > 1:
+            ax.fill_between(k, mean - std, mean + std, color=colours[label], alpha=0.15, lw=0)
+        if dashed:
+            ax.plot(k, [r[dashed] for r in rows], color=colours[label], ls="--", lw=0.9)
+
+    def finish(ax, ylabel: str) -> None:
+        for unroll in unrolls:
+            ax.axvline(unroll, color="grey", ls=":", lw=1)
+        ax.set_xlabel("k (unrolled dynamics steps; dotted: K)")
+        ax.set_ylabel(ylabel)
+        ax.grid(True, alpha=0.3)
+        ax.legend(frameon=False, fontsize=8)
+
+    panels = [
+        ("consistency.png", [("consistency_l2", "state_spread_l2",
+                              r"$\|g^k(h(o_t)) - h(o_{t+k})\|$ (dashed: spread)")]),
+        ("prediction.png", [("reward_mae", None, r"reward error $|r^k - u_{t+k-1}|$"),
+                            ("value_mae", "value_mae_representation",
+                             r"value error $|v^k - z_{t+k}|$ (dashed: from $h(o_{t+k})$)")]),
+        ("reconstruction.png", [("reconstruction_mse", "reconstruction_mse_representation",
+                                 r"MSE of $h^{-1}(s^k)$ (dashed: $h^{-1}(h(o_{t+k}))$)")]),
+    ]
+    written = []
+    for name, specs in panels:
+        fig, axes = plt.subplots(1, len(specs), figsize=(5.5 * len(specs), 4), dpi=110, squeeze=False)
+        for ax, (metric, dashed, ylabel) in zip(axes[0], specs):
+            for label, rows in groups.items():
+                if (metric.startswith("reconstruction") and trained_reconstruction
+                        and label not in trained_reconstruction):
+                    continue  # h^-1 is untrained without l^g: only shown when no run trained it
+                line(ax, label, rows, metric, dashed)
+            finish(ax, ylabel)
+        fig.tight_layout()
+        fig.savefig(out / name)
+        plt.close(fig)
+        written.append(out / name)
+    return written
+
+
+def run(args: argparse.Namespace) -> int:
+    from muzero_core.diagnostics import average_rows
+
+    run_dirs = [Path(r) for r in args.runs]
+    if args.label and len(args.label) != len(run_dirs):
+        raise ConfigError(f"--label: give one per run ({len(run_dirs)}), or none")
+    if len(run_dirs) > 1 and not args.out:
+        raise ConfigError("--out is needed with several runs")
+    if args.samples < 1 or (args.horizon is not None and args.horizon < 1):
+        raise ConfigError("--samples and --horizon must be at least 1")
+    out = Path(args.out) if args.out else run_dirs[0] / "diagnostics"
+    labels = args.label or [None] * len(run_dirs)
+    runs = [diagnose_run(d, label, args.samples, args.horizon, args.seed)
+            for d, label in zip(run_dirs, labels)]
+    groups: dict[str, list[dict]] = {}
+    for label in dict.fromkeys(r.label for r in runs):
+        groups[label] = average_rows([r.rows for r in runs if r.label == label])
+    out.mkdir(parents=True, exist_ok=True)
+    _write_csv(out / "diagnostics.csv", [{"label": lb, **row} for lb, rows in groups.items() for row in rows],
+               ["label"])
+    _write_csv(out / "per_run.csv", [{"run_dir": str(r.run_dir), "label": r.label, **row}
+                                     for r in runs for row in r.rows], ["run_dir", "label"])
+    (out / "diagnostics.md").write_text(_markdown(groups, runs))
+    _plot(out, groups, runs)
+    print(out / "diagnostics.md")
+    return 0

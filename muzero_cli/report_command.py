@@ -1,0 +1,239 @@
+"""`muzero report RESULTS_DIR`: the paper's table and four figures from a results layout.
+
+The table: for each variant and environment, the mean and standard deviation of the evaluation
+rewards at training steps >= (final step - 500) of every seed, pooled over the seeds (the paper
+pooled its test rewards over training steps 9,500-10,000 of all runs the same way); numpy's std
+(ddof=0). The figures: MuZero against the reconstruction, consistency, hybrid and pretrained
+agents, each curve the mean over seeds with a band of +-1 std across seeds. Writes report.md,
+table.csv and figures/*.png into --out (default RESULTS_DIR)."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from muzero_cli.experiments.grid import markdown_label, plot_label
+from muzero_cli.experiments.layout import Curve, CurveSet, find_curve_sets, read_curve, seed_statistics
+from muzero_core.config import ConfigError
+
+WINDOW = 500
+
+Key = tuple[str, str]  # (group, weight tag)
+DEFAULT: Key = ("default", "0.0")
+PAPER_ORDER: list[Key] = [DEFAULT, ("reconstruction", "0.5"), ("reconstruction", "1.0"),
+                          ("consistency", "0.5"), ("consistency", "1.0"), ("hybrid", "0.5"),
+                          ("hybrid", "1.0"), ("pretrained", "1.0")]
+PAPER_LABELS = dict(zip(PAPER_ORDER, ["MuZero", "1/2 l^g", "l^g", "1/2 l^c", "l^c",
+                                      "1/2 l^g + 1/2 l^c", "l^g + l^c", "l^g + l^c pre"]))
+PAPER_COLOURS = dict(zip(PAPER_ORDER, [(0, 0, 0), (32, 32, 180), (128, 128, 255), (32, 128, 32),
+                                       (0, 255, 0), (0, 128, 128), (0, 200, 200), (220, 80, 80)]))
+# name, title, curves (as the paper's figures)
+FIGURES: list[tuple[str, str, list[Key]]] = [
+    ("reconstruction", "Reconstruction loss (l^g) against MuZero",
+     [DEFAULT, ("reconstruction", "0.5"), ("reconstruction", "1.0")]),
+    ("consistency", "Consistency loss (l^c) against MuZero",
+     [DEFAULT, ("consistency", "0.5"), ("consistency", "1.0")]),
+    ("hybrid", "Both losses (l^g + l^c) against MuZero",
+     [DEFAULT, ("reconstruction", "1.0"), ("hybrid", "0.5"), ("hybrid", "1.0")]),
+    ("pretrained", "Self-supervised pretraining (pre) against MuZero",
+     [DEFAULT, ("hybrid", "1.0"), ("pretrained", "1.0")]),
+]
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("results", help="a results folder: <variant>/<env>/lr<weight>.csv "
+                        "(with lr<weight>/seed<S>.csv per seed), as `muzero experiment` writes")
+    parser.add_argument("--out", help="where report.md, table.csv and figures/ go (default RESULTS)")
+    parser.add_argument("--window", type=int, default=WINDOW,
+                        help=f"the table pools rewards of the final N training steps (default {WINDOW})")
+
+
+@dataclass(frozen=True)
+class FinalStats:
+    mean: float
+    std: float  # over every pooled value (ddof=0)
+    values: int  # evaluations pooled
+    seeds: int
+    final_step: int
+    seed_mean_std: float  # std of the seeds' own means (ddof=0)
+
+
+def final_window_stats(curves: list[Curve], window: int = WINDOW) -> FinalStats:
+    """Pool each curve's rewards at training steps >= its final step - window."""
+    pooled, seed_means, finals = [], [], []
+    for curve in curves:
+        if not curve:
+            continue
+        final = max(curve)
+        values = [r for s, r in curve.items() if s >= final - window]
+        pooled.extend(values)
+        seed_means.append(float(np.mean(values)))
+        finals.append(final)
+    if not pooled:
+        nan = float("nan")
+        return FinalStats(nan, nan, 0, 0, 0, nan)
+    return FinalStats(float(np.mean(pooled)), float(np.std(pooled)), len(pooled), len(seed_means),
+                      max(finals), float(np.std(seed_means)))
+
+
+def _curves_of(item: CurveSet) -> list[Curve]:
+    """The seeds' curves; a results folder with only the mean file counts as one curve."""
+    return list(item.seeds.values()) or [read_curve(item.mean_path)]
+
+
+def _label(item: CurveSet) -> str:
+    return str(item.meta.get("label") or PAPER_LABELS.get((item.group, item.tag))
+               or f"{item.group} {item.tag}")
+
+
+def _order(key: Key) -> tuple[int, str, float | str]:
+    if key in PAPER_ORDER:
+        return (PAPER_ORDER.index(key), "", 0.0)
+    try:
+        return (len(PAPER_ORDER), key[0], float(key[1]))
+    except ValueError:
+        return (len(PAPER_ORDER), key[0], key[1])
+
+
+def _env_order(env: str) -> tuple[int, str]:
+    return (0 if env.startswith("CartPole") else 1 if env.startswith("LunarLander") else 2, env)
+
+
+# figures -----------------------------------------------------------------------------------------
+def _figure_plan(items: dict[tuple[str, str, str], CurveSet]) -> list[tuple[str, str, list[Key]]]:
+    """The paper's four figures (with any other weights of their group), then one per other group."""
+    keys = {(g, t) for g, _, t in items}
+    plans = []
+    for name, title, curves in FIGURES:
+        extra = sorted((k for k in keys if k[0] == name and k not in curves), key=_order)
+        plans.append((name, title, curves + extra))
+    paper_groups = {name for name, _, _ in FIGURES} | {DEFAULT[0]}
+    for group in sorted({g for g, _ in keys} - paper_groups):
+        curves = sorted((k for k in keys if k[0] == group), key=_order)
+        plans.append((group, f"{group} against MuZero", [DEFAULT, *curves]))
+    return plans
+
+
+def _plot_figure(path: Path, title: str, curves: list[Key],
+                 items: dict[tuple[str, str, str], CurveSet], envs: list[str]) -> bool:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    panels = [e for e in envs if any((k[0], e, k[1]) in items for k in curves)]
+    if not panels:
+        return False
+    fig, axes = plt.subplots(1, len(panels), figsize=(5.5 * len(panels), 4.2), dpi=110, squeeze=False)
+    spare = iter(plt.get_cmap("tab10").colors)
+    colours = {k: tuple(c / 255 for c in PAPER_COLOURS[k]) if k in PAPER_COLOURS else next(spare)
+               for k in curves}
+    for ax, env in zip(axes[0], panels):
+        for key in curves:
+            item = items.get((key[0], env, key[1]))
+            if item is None:
+                continue
+            steps, mean, std = seed_statistics(_curves_of(item))
+            seeds = len(item.seeds) or 1
+            ax.plot(steps, mean, color=colours[key], lw=1.4,
+                    label=f"{plot_label(_label(item))} ({seeds} seed{'s' if seeds > 1 else ''})")
+            if seeds > 1:
+                ax.fill_between(steps, mean - std, mean + std, color=colours[key], alpha=0.15, lw=0)
+        ax.set_title(env)
+        ax.set_xlabel("Training steps")
+        ax.set_ylabel("Total reward")
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="lower right", frameon=False, fontsize=8)
+    fig.suptitle(plot_label(title) + " (mean over seeds, band: ±1 std)", fontsize=10)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path)
+    plt.close(fig)
+    return True
+
+
+# the report --------------------------------------------------------------------------------------
+def _cell(stats: FinalStats, best: bool) -> str:
+    if stats.values == 0:
+        return "–"
+    text = f"{stats.mean:.2f} ± {stats.std:.2f}"
+    return (f"**{text}**" if best else text) + f" ({stats.seeds})"
+
+
+def _compute_rows(items: list[CurveSet]) -> list[str]:
+    rows = []
+    for item in items:
+        walls = [r["wall_s"] for r in item.meta.get("runs", []) if r.get("wall_s") is not None]
+        if not walls:
+            continue
+        steps = int(item.meta.get("training_steps", 0)) + int(item.meta.get("pretrain_steps", 0))
+        rows.append(f"| {markdown_label(_label(item))} | {item.env} | {len(walls)} | {steps} | "
+                    f"{np.mean(walls) / 60:.2f} | {np.sum(walls) / 3600:.2f} |")
+    return rows
+
+
+def write_report(results: Path, out: Path, window: int = WINDOW) -> Path:
+    found = find_curve_sets(results)
+    if not found:
+        raise ConfigError(f"{results}: no <variant>/<env>/lr<weight>.csv files (is it a results folder?)")
+    items = {(i.group, i.env, i.tag): i for i in found}
+    envs = sorted({i.env for i in found}, key=_env_order)
+    keys = sorted({(i.group, i.tag) for i in found}, key=_order)
+    stats = {k: final_window_stats(_curves_of(i), window) for k, i in items.items()}
+    out.mkdir(parents=True, exist_ok=True)
+
+    with open(out / "table.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["variant", "group", "weight", "env", "mean", "std", "values", "seeds",
+                         "final_step", "seed_mean_std"])
+        for g, t in keys:
+            for env in envs:
+                if (g, env, t) in items:
+                    s = stats[(g, env, t)]
+                    writer.writerow([_label(items[(g, env, t)]), g, t, env, s.mean, s.std, s.values,
+                                     s.seeds, s.final_step, s.seed_mean_std])
+
+    best = {}
+    for env in envs:
+        means = [(stats[k].mean, k) for k in stats if k[1] == env and not math.isnan(stats[k].mean)]
+        best[env] = max(means)[1] if means else None
+    lines = ["# Results", "",
+             f"Made by `muzero report {results}` from the seeds' evaluation curves.", "",
+             "## Table", "",
+             f"Mean ± std of total reward over the final {window} training steps (every evaluation "
+             f"at a training step >= final - {window} of every seed, pooled over the seeds; each "
+             "evaluation is the mean of a few greedy episodes). In brackets: seeds. Bold: the "
+             "best mean per environment.", "",
+             "| | " + " | ".join(envs) + " |", "| --- |" + " --- |" * len(envs)]
+    for g, t in keys:
+        label = next(_label(items[(g, e, t)]) for e in envs if (g, e, t) in items)
+        cells = [_cell(stats[(g, e, t)], best[e] == (g, e, t)) if (g, e, t) in items else "–"
+                 for e in envs]
+        lines.append(f"| {markdown_label(label)} | " + " | ".join(cells) + " |")
+    lines += ["", "## Figures", ""]
+    for name, title, curves in _figure_plan(items):
+        png = out / "figures" / f"{name}.png"
+        if _plot_figure(png, title, curves, items, envs):
+            lines += [f"![{markdown_label(title)}](figures/{name}.png)", ""]
+    compute = _compute_rows([items[(g, e, t)] for g, t in keys for e in envs if (g, e, t) in items])
+    if compute:
+        lines += ["## Compute", "", "Wall time of each run (its trainer's clock, resumes included) on the "
+                  "machine that made it; runs in parallel overlap, so the grid's elapsed time is less "
+                  "than the sum.", "",
+                  "| variant | env | runs | steps per run | minutes per run | hours in all |",
+                  "| --- | --- | --- | --- | --- | --- |", *compute, ""]
+    path = out / "report.md"
+    path.write_text("\n".join(lines) + "\n")
+    return path
+
+
+def run(args: argparse.Namespace) -> int:
+    results = Path(args.results)
+    path = write_report(results, Path(args.out) if args.out else results, args.window)
+    print(path)
+    return 0

@@ -1,0 +1,213 @@
+"""`muzero experiment`, `muzero report` and `muzero diagnose` on a 2-variant x 2-seed grid of tiny
+CartPole runs: the paper's results layout, the table and figures, resuming, and the unroll
+diagnostics."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from muzero_cli.experiments.grid import read_grid, resolve_runs
+from muzero_cli.experiments.layout import read_curve, write_curve
+from muzero_cli.main import main
+from muzero_cli.report_command import write_report
+from muzero_core.config import ConfigError
+
+TINY = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
+        "eval_interval": 10, "eval_episodes": 2, "checkpoint_interval": 10, "unroll_steps": 3,
+        "td_steps": 5, "max_episode_steps": 60, "training_steps": 20}
+GRID = """name: tiny
+base: cartpole
+seeds: 2
+set: {tiny}
+variants:
+  - {{name: muzero, label: MuZero, group: default, weight: 0.0}}
+  - name: lg-lc
+    label: l^g + l^c
+    group: hybrid
+    weight: 1.0
+    set: {{reconstruction_weight: 1.0, consistency_weight: 1.0}}
+"""
+PNG = b"\x89PNG\r\n\x1a\n"
+
+
+def muzero(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", "muzero_cli.main", *args], capture_output=True,
+                          text=True, timeout=timeout)
+
+
+def rows(path: Path) -> list[dict[str, str]]:
+    with open(path) as f:
+        return list(csv.DictReader(f))
+
+
+def run_dir(out: Path, group: str, tag: str, seed: int) -> Path:
+    return out / "runs" / group / "CartPole-v1" / f"lr{tag}" / f"seed{seed}"
+
+
+@pytest.fixture(scope="module")
+def grid(tmp_path_factory: pytest.TempPathFactory) -> tuple[Path, Path, dict]:
+    folder = tmp_path_factory.mktemp("grid")
+    grid_file = folder / "tiny.yaml"
+    grid_file.write_text(GRID.format(tiny=json.dumps(TINY)))
+    out = folder / "out"
+    done = muzero("experiment", str(grid_file), "--out", str(out), "--jobs", "2", "--quiet")
+    assert done.returncode == 0, done.stdout + done.stderr
+    return grid_file, out, json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def test_paper_presets_expand_to_the_papers_grid(tmp_path: Path) -> None:
+    grid, _ = read_grid("paper-cartpole")
+    specs = resolve_runs(grid, tmp_path, [])
+    assert len(specs) == 8 * 5 and sorted({s.seed for s in specs}) == [0, 1, 2, 3, 4]
+    places = {(s.variant.group, s.variant.tag) for s in specs}
+    assert places == {("default", "0.0"), ("reconstruction", "0.5"), ("reconstruction", "1.0"),
+                      ("consistency", "0.5"), ("consistency", "1.0"), ("hybrid", "0.5"),
+                      ("hybrid", "1.0"), ("pretrained", "1.0")}
+    pre = next(s for s in specs if s.variant.group == "pretrained")
+    assert (pre.config.pretrain_steps, pre.config.reconstruction_weight,
+            pre.config.consistency_weight, pre.config.training_steps) == (5000, 1.0, 1.0, 10000)
+    half = next(s for s in specs if s.variant.name == "half-lg-half-lc")
+    assert (half.config.reconstruction_weight, half.config.consistency_weight) == (0.5, 0.5)
+    assert pre.run_dir == tmp_path / "pretrained" / "CartPole-v1" / "lr1.0" / f"seed{pre.seed}"
+    assert specs[0].seed == 0 and specs[7].seed == 0 and specs[8].seed == 1  # seed-major
+
+    lunar, _ = read_grid("paper-lunarlander")
+    specs = resolve_runs(lunar, tmp_path, ["num_envs=8"], steps=100, seeds=2)
+    assert len(specs) == 3 * 2
+    assert {s.env for s in specs} == {"LunarLander-v3"}
+    assert all(s.config.training_steps == 100 and s.config.num_envs == 8 for s in specs)
+
+
+def test_sweeps_and_bad_grids(tmp_path: Path) -> None:
+    path = tmp_path / "sweep.yaml"
+    path.write_text("base: cartpole\nseeds: [3]\nsweep: {reconstruction_weight: [0.25, 2]}\n")
+    grid, _ = read_grid(str(path))
+    specs = resolve_runs(grid, tmp_path, [])
+    assert [(s.variant.group, s.variant.tag, s.config.reconstruction_weight, s.seed) for s in specs] \
+        == [("reconstruction_weight", "0.25", 0.25, 3), ("reconstruction_weight", "2.0", 2.0, 3)]
+
+    path.write_text("base: cartpole\nvariants:\n  - {name: x, set: {consistency_wieght: 1}}\n")
+    grid, _ = read_grid(str(path))
+    with pytest.raises(ConfigError, match="variant 'x': unknown config key 'consistency_wieght'"):
+        resolve_runs(grid, tmp_path, [])
+    path.write_text("base: cartpole\nvariants:\n  - {name: a, group: g}\n  - {name: b, group: g}\n")
+    with pytest.raises(ConfigError, match="share the group and weight"):
+        read_grid(str(path))
+
+
+def test_grid_writes_the_papers_layout_table_and_figures(grid: tuple[Path, Path, dict]) -> None:
+    _, out, summary = grid
+    assert summary["finished"] == 4 and summary["failed"] == [] and summary["skipped"] == 0
+    results = out / "results"
+    for group, tag in (("default", "0.0"), ("hybrid", "1.0")):
+        mean_file = results / group / "CartPole-v1" / f"lr{tag}.csv"
+        assert mean_file.read_text().splitlines()[0] == "training_step,reward"
+        seeds = [read_curve(mean_file.with_suffix("") / f"seed{s}.csv") for s in (0, 1)]
+        assert all(list(c) == [0, 10, 20] for c in seeds)
+        assert seeds[0] == read_curve(run_dir(out, group, tag, 0) / "eval.csv")
+        mean = read_curve(mean_file)
+        assert mean == pytest.approx({s: (seeds[0][s] + seeds[1][s]) / 2 for s in (0, 10, 20)})
+    assert [r["status"] for r in rows(out / "status.csv")] == ["finished"] * 4
+
+    table = {r["variant"]: r for r in rows(results / "table.csv")}
+    assert set(table) == {"MuZero", "l^g + l^c"} and table["MuZero"]["seeds"] == "2"
+    report = (results / "report.md").read_text()
+    assert "| MuZero |" in report and "| l<sup>g</sup> + l<sup>c</sup> |" in report
+    for name in ("reconstruction", "consistency", "hybrid", "pretrained"):
+        assert (results / "figures" / f"{name}.png").read_bytes()[:8] == PNG
+        assert f"(figures/{name}.png)" in report
+
+
+def test_rerun_skips_finished_runs_resumes_an_interrupted_one_and_survives_a_crash(
+        grid: tuple[Path, Path, dict]) -> None:
+    grid_file, out, _ = grid
+    broken = run_dir(out, "hybrid", "1.0", 1)
+    # as if stopped after its step-10 checkpoint
+    for suffix in (".pt", ".npz"):
+        (broken / "checkpoints" / f"step_20{suffix}").unlink()
+    for name in ("eval.csv", "metrics.csv"):
+        lines = (broken / name).read_text().splitlines()
+        (broken / name).write_text("\n".join(lines[:-1]) + "\n")
+    others = [run_dir(out, g, t, s) for g, t in (("default", "0.0"), ("hybrid", "1.0")) for s in (0, 1)]
+    others.remove(broken)
+    before = {d: (d / "train.log").stat().st_size for d in others}
+    # the same grid plus a variant whose runs crash; with one job, seed 0's crash comes first
+    crashing = grid_file.with_name("crashing.yaml")
+    crash = "  - {name: crash, group: crash, set: {env_id: NoSuchEnv-v0}}\n"
+    crashing.write_text(grid_file.read_text() + crash)
+
+    done = muzero("experiment", str(crashing), "--out", str(out), "--jobs", "1", "--quiet")
+    assert done.returncode == 1, done.stdout + done.stderr
+    summary = json.loads(done.stdout.strip().splitlines()[-1])
+    assert (summary["skipped"], summary["finished"]) == (3, 1)
+    assert summary["failed"] == ["crash/NoSuchEnv-v0/lr0.0 seed 0", "crash/NoSuchEnv-v0/lr0.0 seed 1"]
+    assert "FAILED crash/NoSuchEnv-v0/lr0.0 seed 0" in done.stderr and "NoSuchEnv" in done.stderr
+    assert "resumed at step 10" in (broken / "train.log").read_text()
+    assert [int(r["training_step"]) for r in rows(broken / "eval.csv")] == [0, 10, 20]
+    assert {d: (d / "train.log").stat().st_size for d in others} == before
+    assert not (out / "results" / "crash").exists()
+
+    again = muzero("experiment", str(grid_file), "--out", str(out), "--quiet")
+    assert again.returncode == 0 and json.loads(again.stdout.strip().splitlines()[-1])["skipped"] == 4
+
+
+def test_report_mean_and_std_match_a_hand_computation(tmp_path: Path) -> None:
+    results = tmp_path / "results"
+    folder = results / "default" / "CartPole-v1" / "lr0.0"
+    write_curve(folder / "seed0.csv", {0: 10, 250: 20, 499: 1000, 500: 30, 750: 40, 1000: 50})
+    write_curve(folder / "seed1.csv", {0: 0, 250: 100, 499: 1000, 500: 200, 750: 300, 1000: 400})
+    write_curve(folder.parent / "lr0.0.csv", {0: 5, 250: 60, 499: 1000, 500: 115, 750: 170, 1000: 225})
+    # a curve in the paper's own layout, without per-seed files
+    write_curve(results / "hybrid" / "CartPole-v1" / "lr1.0.csv", {0: 1, 500: 2, 1000: 4})
+    report = write_report(results, results)
+
+    pooled = [30, 40, 50, 200, 300, 400]  # training steps 500..1000 of both seeds
+    mean = sum(pooled) / 6
+    std = math.sqrt(sum((x - mean) ** 2 for x in pooled) / 6)
+    assert (mean, round(std, 2)) == (170.0, 142.36)
+    table = {r["variant"]: r for r in rows(results / "table.csv")}
+    assert float(table["MuZero"]["mean"]) == pytest.approx(mean)
+    assert float(table["MuZero"]["std"]) == pytest.approx(std)
+    assert table["MuZero"]["values"] == "6" and table["MuZero"]["seeds"] == "2"
+    assert float(table["MuZero"]["seed_mean_std"]) == pytest.approx(130.0)  # means 40 and 300
+    assert float(table["l^g + l^c"]["mean"]) == pytest.approx(3.0)
+    assert "| MuZero | **170.00 ± 142.36** (2) |" in report.read_text()
+    assert (results / "figures" / "hybrid.png").read_bytes()[:8] == PNG
+
+
+def test_a_resumed_runs_repeated_step_keeps_its_last_value(tmp_path: Path) -> None:
+    path = tmp_path / "eval.csv"
+    path.write_text("training_step,reward\n0,9.0\n10,11.0\n20,12.0\n10,13.0\n")
+    assert read_curve(path) == {0: 9.0, 10: 13.0, 20: 12.0}
+
+
+def test_diagnose_a_tiny_run(grid: tuple[Path, Path, dict], tmp_path: Path) -> None:
+    _, out, _ = grid
+    muzero_run = run_dir(out, "default", "0.0", 0)
+    done = muzero("diagnose", str(muzero_run), "--samples", "200")
+    assert done.returncode == 0, done.stderr
+    diag = muzero_run / "diagnostics"
+    table = rows(diag / "diagnostics.csv")
+    assert [int(r["k"]) for r in table] == list(range(10))  # k = 0..3K, K = 3
+    assert [int(r["trained"]) for r in table] == [1] * 4 + [0] * 6
+    assert float(table[0]["consistency_l2"]) == 0.0 and float(table[0]["consistency_mse"]) == 0.0
+    assert all(float(r["consistency_l2"]) > 0 for r in table[1:])
+    assert all(float(r["value_mae"]) >= 0 for r in table) and table[0]["reward_mae"] == "nan"
+    assert int(table[0]["count"]) == 200 >= int(table[-1]["count"]) > 0
+    assert "## MuZero (1 run)" in (diag / "diagnostics.md").read_text()
+    for name in ("consistency", "prediction", "reconstruction"):
+        assert (diag / f"{name}.png").read_bytes()[:8] == PNG
+
+    # several runs: averaged per label (the paper's name of the variant)
+    both = [str(run_dir(out, g, t, s)) for g, t in (("default", "0.0"), ("hybrid", "1.0")) for s in (0, 1)]
+    assert main(["diagnose", *both, "--out", str(tmp_path / "cmp"), "--samples", "100"]) == 0
+    grouped = rows(tmp_path / "cmp" / "diagnostics.csv")
+    assert {(r["label"], r["runs"]) for r in grouped} == {("MuZero", "2"), ("l^g + l^c", "2")}
+    assert all(float(r["consistency_l2"]) == 0.0 for r in grouped if r["k"] == "0")
