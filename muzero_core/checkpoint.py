@@ -9,13 +9,14 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import torch
 
 _NAME = re.compile(r"step_(\d+)\.pt$")
 
 
 def save_checkpoint(directory: Path, step: int, state: dict[str, Any],
                     arrays: dict[str, np.ndarray] | None = None, keep: int = 2) -> Path:
+    import torch  # here, so that listing checkpoints (grids, probes) does not load torch
+
     directory.mkdir(parents=True, exist_ok=True)
     path = directory / f"step_{step}.pt"
     if arrays is not None:
@@ -41,6 +42,8 @@ def load_latest(directory: Path) -> tuple[dict[str, Any], dict[str, np.ndarray] 
     paths = list_checkpoints(directory) if directory.is_dir() else []
     if not paths:
         return None
+    import torch
+
     path = paths[-1]
     state = torch.load(path, weights_only=True)
     npz = path.with_suffix(".npz")

@@ -17,7 +17,7 @@ from typing import Any
 
 import yaml
 
-from muzero_core.support import transform
+from muzero_core.value_scaling import transform
 
 PRESETS = ("cartpole", "lunarlander")
 

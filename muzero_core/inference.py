@@ -12,7 +12,7 @@ import numba as nb
 import numpy as np
 
 from muzero_core.networks import MuZeroNetwork
-from muzero_core.support import EPS
+from muzero_core.value_scaling import EPS
 
 JIT = {"cache": True, "nogil": True, "fastmath": True, "error_model": "numpy"}
 

@@ -3,15 +3,11 @@ two-hot distribution over the integer bins -n..n. `inference.py` has the compile
 
 from __future__ import annotations
 
-import math
-
 import torch
 
-EPS = 0.001
+from muzero_core.value_scaling import EPS, transform
 
-
-def transform(x: float) -> float:
-    return math.copysign(math.sqrt(abs(x) + 1) - 1, x) + EPS * x
+__all__ = ["EPS", "transform", "scalar_to_support", "support_to_scalar"]
 
 
 def scalar_to_support(x: torch.Tensor, size: int) -> torch.Tensor:
