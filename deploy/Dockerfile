@@ -1,0 +1,87 @@
+# One image for every service: the argument picks it (replay, learner, actor, reanalyze, evaluator).
+#   docker build -f deploy/Dockerfile -t muzero-ssl .
+#   docker run --rm muzero-ssl learner --help
+# CPU torch by default. A CUDA build takes PyTorch's CUDA wheel index, and optionally a CUDA base
+# image (any base with Python 3.11, or an Ubuntu 22.04 one where apt installs it):
+#   docker build -f deploy/Dockerfile -t muzero-ssl:cuda \
+#     --build-arg TORCH_INDEX_URL=https://download.pytorch.org/whl/cu128 \
+#     --build-arg BASE_IMAGE=nvidia/cuda:12.8.1-cudnn-runtime-ubuntu22.04 .
+ARG BASE_IMAGE=python:3.11-slim-bookworm
+
+FROM ${BASE_IMAGE} AS base
+ENV PYTHONDONTWRITEBYTECODE=1 \
+    PYTHONUNBUFFERED=1 \
+    PIP_NO_CACHE_DIR=1 \
+    PIP_DISABLE_PIP_VERSION_CHECK=1 \
+    DEBIAN_FRONTEND=noninteractive
+# Python 3.11 from the distribution when the base image has none (CUDA runtime images)
+# hadolint ignore=DL3008
+RUN if ! command -v python3.11 >/dev/null 2>&1; then \
+      apt-get update \
+      && apt-get install -y --no-install-recommends python3.11 python3.11-venv ca-certificates \
+      && rm -rf /var/lib/apt/lists/*; \
+    fi
+
+FROM base AS build
+ARG TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu
+# Compilers only here, for a dependency without a wheel on this platform (box2d needs swig);
+# the final image copies the virtual environment and none of these.
+# hadolint ignore=DL3008
+RUN apt-get update \
+    && apt-get install -y --no-install-recommends build-essential swig \
+    && if ! command -v python3.11-config >/dev/null 2>&1; then \
+         apt-get install -y --no-install-recommends python3.11-dev; \
+       fi \
+    && rm -rf /var/lib/apt/lists/*
+RUN python3.11 -m venv /opt/venv
+ENV PATH=/opt/venv/bin:$PATH
+RUN pip install --index-url "${TORCH_INDEX_URL}" torch==2.13.0
+WORKDIR /src
+COPY pyproject.toml README.md ./
+COPY muzero_core ./muzero_core
+COPY muzero_cli ./muzero_cli
+COPY services ./services
+# the pinned dependencies of pyproject.toml; torch==2.13.0 is already there
+RUN pip install . && python -m compileall -q /opt/venv/lib
+
+FROM base
+RUN groupadd --system --gid 10001 muzero \
+    && useradd --system --uid 10001 --gid muzero --home-dir /home/muzero --create-home \
+       --shell /usr/sbin/nologin muzero \
+    && mkdir -p /data/checkpoints /data/out \
+    && chown -R muzero:muzero /data
+COPY --from=build /opt/venv /opt/venv
+# HEALTHCHECK: the gRPC health service of this container's service, on MUZERO_GRPC_PORT or on
+# the service's default port (read from the command line of process 1).
+# hadolint ignore=SC2016
+RUN printf '%s\n' \
+      '#!/bin/sh' \
+      'port="${MUZERO_GRPC_PORT:-}"' \
+      'if [ -z "$port" ]; then' \
+      '  case " $(tr "\0" " " < /proc/1/cmdline) " in' \
+      '    *" serve learner "*) port=50052 ;;' \
+      '    *" serve evaluator "*) port=50053 ;;' \
+      '    *" serve actor "*) port=50054 ;;' \
+      '    *" serve reanalyze "*) port=50055 ;;' \
+      '    *) port=50051 ;;' \
+      '  esac' \
+      'fi' \
+      'if [ -n "${MUZERO_TLS_CERT:-}" ]; then' \
+      '  set -- --tls-ca "${MUZERO_TLS_CA:-$MUZERO_TLS_CERT}"' \
+      'fi' \
+      'exec muzero health --address "127.0.0.1:${port}" --timeout 5 "$@"' \
+      > /usr/local/bin/muzero-healthcheck \
+    && chmod 0755 /usr/local/bin/muzero-healthcheck
+ENV PATH=/opt/venv/bin:$PATH \
+    MUZERO_BIND=0.0.0.0 \
+    MUZERO_CHECKPOINT_DIR=/data/checkpoints \
+    MUZERO_OUT=/data/out \
+    NUMBA_CACHE_DIR=/tmp/numba-cache \
+    MPLCONFIGDIR=/tmp/matplotlib
+WORKDIR /data
+USER 10001:10001
+EXPOSE 50051 50052 50053 50054 50055 9101 9102 9103 9104 9105
+HEALTHCHECK --interval=15s --timeout=8s --start-period=180s --retries=4 CMD ["muzero-healthcheck"]
+STOPSIGNAL SIGTERM
+ENTRYPOINT ["muzero", "serve"]
+CMD ["--help"]

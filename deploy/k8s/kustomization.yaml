@@ -1,0 +1,26 @@
+# The whole system in one namespace:  kubectl apply -k deploy/k8s
+# Scale self-play with `replicas` below (or `kubectl -n muzero scale deployment/actor --replicas=16`);
+# pick the image with `images` (push it to a registry every node can pull from).
+apiVersion: kustomize.config.k8s.io/v1beta1
+kind: Kustomization
+namespace: muzero
+labels:
+  - pairs:
+      app.kubernetes.io/part-of: muzero
+    includeSelectors: false
+resources:
+  - namespace.yaml
+  - config.yaml
+  - redis.yaml
+  - replay.yaml
+  - learner.yaml
+  - evaluator.yaml
+  - reanalyze.yaml
+  - actor.yaml
+images:
+  - name: muzero-ssl
+    newName: muzero-ssl
+    newTag: latest
+replicas:
+  - name: actor
+    count: 8

@@ -1,0 +1,214 @@
+# The whole system as containers, with Prometheus and Grafana:
+#
+#   export GRAFANA_ADMIN_PASSWORD=...        # required: Grafana has no default password here
+#   docker compose up --build --scale actor=8
+#
+# Grafana: http://127.0.0.1:3000 (dashboard "MuZero"); Prometheus: http://127.0.0.1:9090.
+# The preset and the paper's variant come from the environment (or a .env file beside this one):
+#   MUZERO_PRESET=lunarlander MUZERO_SET="reconstruction_weight=1 consistency_weight=1" docker compose up
+# Every MUZERO_* variable, Docker Swarm with this file, and Kubernetes: deploy/README.md.
+
+x-muzero: &muzero
+  image: ${MUZERO_IMAGE:-muzero-ssl:latest}
+  build:
+    context: .
+    dockerfile: deploy/Dockerfile
+  init: true
+  restart: unless-stopped
+  stop_grace_period: 60s
+  deploy: &stateful-deploy
+    placement:
+      # Swarm: services with a named volume stay on the node that holds it
+      constraints: ["${MUZERO_STATE_CONSTRAINT:-node.role == manager}"]
+
+x-muzero-env: &muzero-env
+  MUZERO_PRESET: ${MUZERO_PRESET:-cartpole}
+  MUZERO_SET: ${MUZERO_SET:-}
+  MUZERO_BIND: 0.0.0.0
+  MUZERO_REPLAY_ADDRESS: replay:50051
+  MUZERO_LEARNER_ADDRESS: learner:50052
+  MUZERO_TOKEN: ${MUZERO_TOKEN:-}
+
+x-healthcheck: &healthcheck
+  interval: 15s
+  timeout: 8s
+  retries: 4
+  start_period: 180s
+
+services:
+  redis:
+    image: redis:7.4-alpine
+    # every game is appended to the AOF on the named volume: a restart keeps them all
+    command: ["redis-server", "--appendonly", "yes", "--appendfsync", "everysec", "--save", ""]
+    volumes:
+      - redis-data:/data
+    healthcheck:
+      test: ["CMD", "redis-cli", "ping"]
+      interval: 5s
+      timeout: 3s
+      retries: 10
+    restart: unless-stopped
+    deploy: *stateful-deploy
+
+  replay:
+    <<: *muzero
+    command: ["replay"]
+    environment:
+      <<: *muzero-env
+      MUZERO_GRPC_PORT: "50051"
+      MUZERO_METRICS_PORT: "9101"
+      MUZERO_REDIS_URL: ${MUZERO_REDIS_URL:-redis://redis:6379/0}
+      MUZERO_REDIS_PREFIX: ${MUZERO_REDIS_PREFIX:-muzero}
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "muzero", "health", "--address", "127.0.0.1:50051"]
+    depends_on:
+      redis:
+        condition: service_healthy
+
+  learner:
+    <<: *muzero
+    command: ["learner"]
+    environment:
+      <<: *muzero-env
+      MUZERO_GRPC_PORT: "50052"
+      MUZERO_METRICS_PORT: "9102"
+      MUZERO_CHECKPOINT_DIR: /data/checkpoints
+      MUZERO_OUT: /data/out
+    volumes:
+      - checkpoints:/data/checkpoints
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "muzero", "health", "--address", "127.0.0.1:50052"]
+    depends_on:
+      replay:
+        condition: service_healthy
+
+  evaluator:
+    <<: *muzero
+    command: ["evaluator"]
+    environment:
+      <<: *muzero-env
+      MUZERO_GRPC_PORT: "50053"
+      MUZERO_METRICS_PORT: "9103"
+      MUZERO_OUT: /data/out
+    volumes:
+      - evaluation:/data/out
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "muzero", "health", "--address", "127.0.0.1:50053"]
+    depends_on:
+      learner:
+        condition: service_healthy
+
+  reanalyze:
+    <<: *muzero
+    command: ["reanalyze"]
+    environment:
+      <<: *muzero-env
+      MUZERO_GRPC_PORT: "50055"
+      MUZERO_METRICS_PORT: "9105"
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "muzero", "health", "--address", "127.0.0.1:50055"]
+    depends_on:
+      replay:
+        condition: service_healthy
+      learner:
+        condition: service_healthy
+    deploy: {}  # Swarm: runs on any node
+
+  # stateless: `--scale actor=N` (or MUZERO_ACTORS) adds replicas, each with its own network
+  # namespace, so the fixed ports never clash; Prometheus finds every replica through DNS
+  actor:
+    <<: *muzero
+    command: ["actor"]
+    environment:
+      <<: *muzero-env
+      MUZERO_GRPC_PORT: "50054"
+      MUZERO_METRICS_PORT: "9104"
+    healthcheck:
+      <<: *healthcheck
+      test: ["CMD", "muzero", "health", "--address", "127.0.0.1:50054"]
+    depends_on:
+      replay:
+        condition: service_healthy
+      learner:
+        condition: service_healthy
+    deploy:
+      replicas: ${MUZERO_ACTORS:-2}
+      # Swarm: the service name resolves to every task (not one virtual IP), for Prometheus
+      endpoint_mode: dnsrr
+
+  prometheus:
+    image: prom/prometheus:v2.53.3
+    command:
+      - --config.file=/etc/prometheus/prometheus.yml
+      - --storage.tsdb.path=/prometheus
+      - --storage.tsdb.retention.time=${PROMETHEUS_RETENTION:-30d}
+    configs:
+      - source: prometheus-config
+        target: /etc/prometheus/prometheus.yml
+      - source: prometheus-alerts
+        target: /etc/prometheus/alerts.yml
+    volumes:
+      - prometheus-data:/prometheus
+    ports:
+      - "${MUZERO_PUBLISH_ADDRESS:-127.0.0.1}:${PROMETHEUS_PORT:-9090}:9090"
+    healthcheck:
+      test: ["CMD", "wget", "-q", "-O", "/dev/null", "http://127.0.0.1:9090/-/ready"]
+      interval: 10s
+      timeout: 5s
+      retries: 6
+    restart: unless-stopped
+    deploy: *stateful-deploy
+
+  grafana:
+    image: grafana/grafana:11.3.0
+    environment:
+      GF_SECURITY_ADMIN_USER: ${GRAFANA_ADMIN_USER:-admin}
+      GF_SECURITY_ADMIN_PASSWORD: ${GRAFANA_ADMIN_PASSWORD:?set GRAFANA_ADMIN_PASSWORD (Grafana's admin password; no default)}
+      GF_USERS_ALLOW_SIGN_UP: "false"
+      GF_AUTH_ANONYMOUS_ENABLED: "false"
+      GF_ANALYTICS_REPORTING_ENABLED: "false"
+      GF_DASHBOARDS_DEFAULT_HOME_DASHBOARD_PATH: /etc/grafana/dashboards/muzero.json
+    configs:
+      - source: grafana-datasource
+        target: /etc/grafana/provisioning/datasources/prometheus.yml
+      - source: grafana-dashboard-provider
+        target: /etc/grafana/provisioning/dashboards/muzero.yml
+      - source: grafana-dashboard
+        target: /etc/grafana/dashboards/muzero.json
+    volumes:
+      - grafana-data:/var/lib/grafana
+    ports:
+      - "${MUZERO_PUBLISH_ADDRESS:-127.0.0.1}:${GRAFANA_PORT:-3000}:3000"
+    healthcheck:
+      test: ["CMD", "wget", "-q", "-O", "/dev/null", "http://127.0.0.1:3000/api/health"]
+      interval: 10s
+      timeout: 5s
+      retries: 6
+    depends_on:
+      prometheus:
+        condition: service_healthy
+    restart: unless-stopped
+    deploy: *stateful-deploy
+
+volumes:
+  redis-data:
+  checkpoints:
+  evaluation:
+  prometheus-data:
+  grafana-data:
+
+configs:
+  prometheus-config:
+    file: ./deploy/prometheus/prometheus.yml
+  prometheus-alerts:
+    file: ./deploy/prometheus/alerts.yml
+  grafana-datasource:
+    file: ./deploy/grafana/provisioning/datasources/prometheus.yml
+  grafana-dashboard-provider:
+    file: ./deploy/grafana/provisioning/dashboards/muzero.yml
+  grafana-dashboard:
+    file: ./deploy/grafana/dashboards/muzero.json
