@@ -3,10 +3,10 @@ replay, learner, evaluator, reanalyze and 2 actors talking gRPC."""
 
 from __future__ import annotations
 
-import csv
 import time
 import uuid
 
+from cli_helpers import rows
 from service_helpers import SERVING, TINY, free_port, health_status, metric, scrape, wait_for
 
 from services.launcher import LocalStack
@@ -25,13 +25,6 @@ EXPECTED_METRICS = {
     "reanalyze": ["muzero_reanalyze_games_total", "muzero_reanalyze_mcts_simulations_per_second"],
     "evaluator": ["muzero_evaluator_episode_reward", "muzero_evaluator_training_step"],
 }
-
-
-def rows(path) -> list[dict[str, str]]:
-    if not path.exists():
-        return []
-    with open(path) as f:
-        return list(csv.DictReader(f))
 
 
 def test_every_service_in_its_own_process(redis_server, tmp_path) -> None:

@@ -4,14 +4,12 @@ diagnostics."""
 
 from __future__ import annotations
 
-import csv
 import json
 import math
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+from cli_helpers import muzero, rows
 
 from muzero_cli.experiments.grid import read_grid, resolve_runs
 from muzero_cli.experiments.layout import read_curve, write_curve
@@ -35,16 +33,6 @@ variants:
     set: {{reconstruction_weight: 1.0, consistency_weight: 1.0}}
 """
 PNG = b"\x89PNG\r\n\x1a\n"
-
-
-def muzero(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "muzero_cli.main", *args], capture_output=True,
-                          text=True, timeout=timeout)
-
-
-def rows(path: Path) -> list[dict[str, str]]:
-    with open(path) as f:
-        return list(csv.DictReader(f))
 
 
 def run_dir(out: Path, group: str, tag: str, seed: int) -> Path:

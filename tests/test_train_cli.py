@@ -3,29 +3,17 @@ and clear errors for bad config keys."""
 
 from __future__ import annotations
 
-import csv
 import json
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from cli_helpers import muzero, rows
 
 TINY = ["--set", "num_simulations=8", "--set", "batch_size=16", "--set", "num_envs=4",
         "--set", "min_replay_positions=64", "--set", "eval_interval=10", "--set", "eval_episodes=2",
         "--set", "checkpoint_interval=10", "--set", "unroll_steps=3", "--set", "td_steps=5",
         "--set", "max_episode_steps=60"]
-
-
-def muzero(*args: str, timeout: float = 300) -> subprocess.CompletedProcess:
-    return subprocess.run([sys.executable, "-m", "muzero_cli.main", *args], capture_output=True,
-                          text=True, timeout=timeout)
-
-
-def rows(path: Path) -> list[dict[str, str]]:
-    with open(path) as f:
-        return list(csv.DictReader(f))
 
 
 def test_short_run_writes_every_file_and_resumes(tmp_path: Path) -> None:
