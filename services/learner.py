@@ -100,6 +100,7 @@ class LearnerService:
         self.parameters = ParametersServicer(ctx.fingerprint)
         pb_grpc.add_ParametersServicer_to_server(self.parameters, ctx.runtime.server)
         self.replay = ctx.replay_stub()
+        self.publish()  # the first weights (and the gauges) are there before serving starts
         self.priorities: queue.Queue[pb.UpdatePrioritiesRequest | None] = queue.Queue(maxsize=64)
         self.started = time.time()
         ctx.settings.out_dir.mkdir(parents=True, exist_ok=True)
@@ -200,7 +201,6 @@ class LearnerService:
     def run(self) -> None:
         c = self.config
         total = c.pretrain_steps + c.training_steps
-        self.publish()
         pusher = threading.Thread(target=self._push_priorities, name="priorities", daemon=True)
         pusher.start()
         stop = self.runtime.stop_event
