@@ -84,7 +84,7 @@ def test_zero_weights_give_exactly_muzero() -> None:
     assert set(out.terms) == {"reward", "value", "policy", "total"}
     # and the new terms change it when switched on
     both = compute_loss(network(), b, LossWeights(0.75, 1.0, 1.0))
-    assert float(both.total) > float(out.total)
+    assert float(both.total.detach()) > float(out.total.detach())
 
 
 def test_consistency_target_receives_no_gradient() -> None:
