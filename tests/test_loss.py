@@ -132,7 +132,7 @@ def test_masks_zero_every_term_past_the_episode_end(pretraining: bool) -> None:
     net.zero_grad()
     again = compute_loss(net, noisy, weights, pretraining)
     again.total.backward()
-    assert float(again.total) == pytest.approx(float(out.total), rel=1e-6)
+    assert float(again.total.detach()) == pytest.approx(float(out.total.detach()), rel=1e-6)
     for name, g in grads(net).items():
         torch.testing.assert_close(before[name], g, rtol=1e-5, atol=1e-7, msg=name)
 
@@ -145,11 +145,11 @@ def test_pretraining_uses_only_the_two_new_terms() -> None:
     expected = 0.5 * out.terms["reconstruction"] + 2.0 * out.terms["consistency"]
     assert out.terms["total"] == pytest.approx(expected, rel=1e-5)
     unit = compute_loss(network(), {**b, "weights": torch.ones_like(b["weights"])}, weights, True)
-    assert float(unit.total) == pytest.approx(unit.terms["total"], rel=1e-5)
+    assert float(unit.total.detach()) == pytest.approx(unit.terms["total"], rel=1e-5)
     # reward, value and policy targets do not matter while pretraining
     shuffled = {**b, "target_values": b["target_values"] * 3 + 1,
                 "target_rewards": b["target_rewards"] + 2, "target_policies": b["target_policies"].flip(-1)}
-    assert float(compute_loss(network(), shuffled, weights, True).total) == pytest.approx(float(out.total))
+    assert float(compute_loss(network(), shuffled, weights, True).total.detach()) == pytest.approx(float(out.total.detach()))
 
 
 def test_learner_pretraining_leaves_the_prediction_heads_untouched() -> None:
