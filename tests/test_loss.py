@@ -149,7 +149,8 @@ def test_pretraining_uses_only_the_two_new_terms() -> None:
     # reward, value and policy targets do not matter while pretraining
     shuffled = {**b, "target_values": b["target_values"] * 3 + 1,
                 "target_rewards": b["target_rewards"] + 2, "target_policies": b["target_policies"].flip(-1)}
-    assert float(compute_loss(network(), shuffled, weights, True).total.detach()) == pytest.approx(float(out.total.detach()))
+    again = compute_loss(network(), shuffled, weights, True)
+    assert float(again.total.detach()) == pytest.approx(float(out.total.detach()))
 
 
 def test_learner_pretraining_leaves_the_prediction_heads_untouched() -> None:
