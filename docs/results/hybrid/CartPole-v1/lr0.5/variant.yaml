@@ -1,0 +1,33 @@
+name: half-lg-half-lc
+label: 1/2 l^g + 1/2 l^c
+group: hybrid
+weight: '0.5'
+env: CartPole-v1
+seeds:
+- 0
+- 1
+- 2
+seeds_planned:
+- 0
+- 1
+- 2
+- 3
+- 4
+training_steps: 10000
+pretrain_steps: 0
+overrides:
+  reconstruction_weight: 0.5
+  consistency_weight: 0.5
+runs:
+- seed: 0
+  run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr0.5/seed0
+  wall_s: 185.49
+  env_steps: 814464
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr0.5/seed1
+  wall_s: 137.39
+  env_steps: 867264
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr0.5/seed2
+  wall_s: 129.27
+  env_steps: 862720
