@@ -113,7 +113,8 @@ class EmbeddedTrainer:
             params = params_from_config(c)
             rng = np.random.default_rng(seed + 7)
             ratio = c.reanalyze_fraction / max(1.0 - c.reanalyze_fraction, 1e-9)
-            played = reanalysed = 0
+            reanalysed = 0  # positions, measured against the env steps this thread played
+            start_steps = self.shared.env_steps
             while not self.shared.stop:
                 with self.lock:
                     held = self.limiter.insert_block_reason(self.replay.num_positions)
@@ -122,14 +123,13 @@ class EmbeddedTrainer:
                     continue
                 weights, step = self.shared.weights, self.shared.training_step
                 games = play.step(weights, step)
-                played += c.num_envs
                 self.shared.env_steps += c.num_envs
                 if games:
                     with self.lock:
                         for game in games:
                             self.replay.add_game(game)
                             self.limiter.inserted += game.length
-                if c.reanalyze and reanalysed < ratio * played:
+                if c.reanalyze and reanalysed < ratio * (self.shared.env_steps - start_steps):
                     with self.lock:
                         picked = self.replay.stalest_game()
                     if picked is not None:

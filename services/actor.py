@@ -105,15 +105,14 @@ class ActorService:
                 self.metrics.env_steps_per_s.set(rate)
                 self.metrics.simulations_per_s.set(rate * c.num_simulations)
                 window_start, window_steps = now, 0
-        in_progress = sum(1 for g in getattr(play, "games", []) if g.actions) if snapshot else 0
+        in_progress = sum(1 for g in play.games if g.actions)
         self.metrics.dropped.inc(in_progress)
         log.info("stopping: %d games in progress dropped, %d finished games still to push", in_progress,
                  self.pending.qsize())
         self._drain_deadline = time.monotonic() + DRAIN_TIMEOUT_S
         self.pending.put(None)
         self.push_done.wait(DRAIN_TIMEOUT_S + 5)
-        if snapshot is not None:
-            play.close()
+        play.close()
 
     def _enqueue(self, game: GameRecord, version: int) -> None:
         message = encode_game(game, game_key=uuid.uuid4().hex, actor_id=self.settings.actor_id,
