@@ -4,8 +4,11 @@ The table: for each variant and environment, the mean and standard deviation of 
 rewards at training steps >= (final step - 500) of every seed, pooled over the seeds (the paper
 pooled its test rewards over training steps 9,500-10,000 of all runs the same way); numpy's std
 (ddof=0). The figures: MuZero against the reconstruction, consistency, hybrid and pretrained
-agents, each curve the mean over seeds with a band of +-1 std across seeds. Writes report.md,
-table.csv and figures/*.png into --out (default RESULTS_DIR)."""
+agents, each curve the mean over seeds with a band of +-1 std across seeds. And, since an easy
+environment saturates the final window (every variant at CartPole's 500), a learning-speed table:
+each seed's mean reward over its whole curve (the area under it per evaluation) and the first
+training step at which it reached a threshold reward. Writes report.md, table.csv, speed.csv and
+figures/*.png into --out (default RESULTS_DIR)."""
 
 from __future__ import annotations
 
@@ -44,6 +47,11 @@ FIGURES: list[tuple[str, str, list[Key]]] = [
      [DEFAULT, ("hybrid", "1.0"), ("pretrained", "1.0")]),
 ]
 
+# The learning-speed table's reward thresholds: gymnasium's "solved" reward for CartPole-v1, the
+# mark the paper's text uses for LunarLander ("a mean total reward of 0 is reached in roughly half
+# the amount of training steps").
+THRESHOLDS = {"CartPole-v1": 475.0, "LunarLander-v2": 0.0, "LunarLander-v3": 0.0}
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("results", help="a results folder: <variant>/<env>/lr<weight>.csv "
@@ -51,6 +59,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", help="where report.md, table.csv and figures/ go (default RESULTS)")
     parser.add_argument("--window", type=int, default=WINDOW,
                         help=f"the table pools rewards of the final N training steps (default {WINDOW})")
+    parser.add_argument("--threshold", action="append", default=[], metavar="ENV=REWARD",
+                        help="the learning-speed table's reward mark for an environment, e.g. "
+                        "LunarLander-v3=100 (repeatable; defaults: " +
+                        ", ".join(f"{k}={v:g}" for k, v in THRESHOLDS.items()) + ")")
 
 
 @dataclass(frozen=True)
@@ -79,6 +91,41 @@ def final_window_stats(curves: list[Curve], window: int = WINDOW) -> FinalStats:
         return FinalStats(nan, nan, 0, 0, 0, nan)
     return FinalStats(float(np.mean(pooled)), float(np.std(pooled)), len(pooled), len(seed_means),
                       max(finals), float(np.std(seed_means)))
+
+
+@dataclass(frozen=True)
+class SpeedStats:
+    curve_mean: float  # mean over seeds of each seed's mean reward over all its evaluations
+    curve_std: float  # std of those seed means (ddof=0)
+    threshold: float
+    reached: int  # seeds whose curve reached the threshold
+    seeds: int
+    median_step: float  # median over the seeds that reached it of the first such step (nan: none)
+
+
+def learning_speed(curves: list[Curve], threshold: float) -> SpeedStats:
+    """How fast the seeds learned: their whole-curve mean, and when each first reached `threshold`."""
+    curves = [c for c in curves if c]
+    means = [float(np.mean(list(c.values()))) for c in curves]
+    firsts = [next(s for s, r in c.items() if r >= threshold) for c in curves
+              if any(r >= threshold for r in c.values())]
+    nan = float("nan")
+    return SpeedStats(float(np.mean(means)) if means else nan, float(np.std(means)) if means else nan,
+                      threshold, len(firsts), len(curves),
+                      float(np.median(firsts)) if firsts else nan)
+
+
+def parse_thresholds(specs: list[str]) -> dict[str, float]:
+    thresholds = dict(THRESHOLDS)
+    for spec in specs:
+        env, sep, value = spec.partition("=")
+        try:
+            if not sep or not env:
+                raise ValueError
+            thresholds[env] = float(value)
+        except ValueError:
+            raise ConfigError(f"--threshold {spec!r}: expected ENV=REWARD, e.g. LunarLander-v3=100") from None
+    return thresholds
 
 
 def _curves_of(item: CurveSet) -> list[Curve]:
@@ -177,7 +224,44 @@ def _compute_rows(items: list[CurveSet]) -> list[str]:
     return rows
 
 
-def write_report(results: Path, out: Path, window: int = WINDOW) -> Path:
+def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key], envs: list[str],
+                   thresholds: dict[str, float], out: Path) -> list[str]:
+    marked = [e for e in envs if e in thresholds]
+    if not marked:
+        return []
+    speed = {(g, e, t): learning_speed(_curves_of(items[(g, e, t)]), thresholds[e])
+             for g, t in keys for e in marked if (g, e, t) in items}
+    with open(out / "speed.csv", "w", newline="") as f:
+        writer = csv.writer(f)
+        writer.writerow(["variant", "group", "weight", "env", "curve_mean", "curve_std", "threshold",
+                         "reached", "seeds", "median_first_step"])
+        for (g, e, t), v in speed.items():
+            writer.writerow([_label(items[(g, e, t)]), g, t, e, v.curve_mean, v.curve_std, v.threshold,
+                             v.reached, v.seeds, v.median_step])
+    lines = ["## Learning speed", "",
+             "Mean reward over the whole run (each seed's mean over all its evaluations, then mean ± "
+             "std across seeds), and the median over seeds of the first training step whose "
+             "evaluation reached the mark (in brackets: seeds that reached it).", "",
+             "| | " + " | ".join(f"{e}: whole-run mean | first step >= {thresholds[e]:g}" for e in marked)
+             + " |", "| --- |" + " --- | --- |" * len(marked)]
+    for g, t in keys:
+        present = [e for e in marked if (g, e, t) in items]
+        if not present:
+            continue
+        cells = []
+        for e in marked:
+            v = speed.get((g, e, t))
+            if v is None:
+                cells += ["–", "–"]
+                continue
+            first = "never" if v.reached == 0 else f"{v.median_step:.0f}"
+            cells += [f"{v.curve_mean:.2f} ± {v.curve_std:.2f}", f"{first} ({v.reached}/{v.seeds})"]
+        lines.append(f"| {markdown_label(_label(items[(g, present[0], t)]))} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+def write_report(results: Path, out: Path, window: int = WINDOW,
+                 thresholds: dict[str, float] | None = None) -> Path:
     found = find_curve_sets(results)
     if not found:
         raise ConfigError(f"{results}: no <variant>/<env>/lr<weight>.csv files (is it a results folder?)")
@@ -215,7 +299,8 @@ def write_report(results: Path, out: Path, window: int = WINDOW) -> Path:
         cells = [_cell(stats[(g, e, t)], best[e] == (g, e, t)) if (g, e, t) in items else "–"
                  for e in envs]
         lines.append(f"| {markdown_label(label)} | " + " | ".join(cells) + " |")
-    lines += ["", "## Figures", ""]
+    lines += ["", *_speed_section(items, keys, envs, THRESHOLDS if thresholds is None else thresholds, out),
+              "## Figures", ""]
     for name, title, curves in _figure_plan(items):
         png = out / "figures" / f"{name}.png"
         if _plot_figure(png, title, curves, items, envs):
@@ -234,6 +319,7 @@ def write_report(results: Path, out: Path, window: int = WINDOW) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     results = Path(args.results)
-    path = write_report(results, Path(args.out) if args.out else results, args.window)
+    path = write_report(results, Path(args.out) if args.out else results, args.window,
+                        parse_thresholds(args.threshold))
     print(path)
     return 0

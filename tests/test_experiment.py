@@ -14,7 +14,7 @@ from cli_helpers import muzero, rows
 from muzero_cli.experiments.grid import read_grid, resolve_runs
 from muzero_cli.experiments.layout import read_curve, write_curve
 from muzero_cli.main import main
-from muzero_cli.report_command import write_report
+from muzero_cli.report_command import parse_thresholds, write_report
 from muzero_core.config import ConfigError
 
 TINY = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
@@ -154,7 +154,7 @@ def test_report_mean_and_std_match_a_hand_computation(tmp_path: Path) -> None:
     write_curve(folder.parent / "lr0.0.csv", {0: 5, 250: 60, 499: 1000, 500: 115, 750: 170, 1000: 225})
     # a curve in the paper's own layout, without per-seed files
     write_curve(results / "hybrid" / "CartPole-v1" / "lr1.0.csv", {0: 1, 500: 2, 1000: 4})
-    report = write_report(results, results)
+    report = write_report(results, results, thresholds={"CartPole-v1": 35.0})
 
     pooled = [30, 40, 50, 200, 300, 400]  # training steps 500..1000 of both seeds
     mean = sum(pooled) / 6
@@ -168,6 +168,19 @@ def test_report_mean_and_std_match_a_hand_computation(tmp_path: Path) -> None:
     assert float(table["l^g + l^c"]["mean"]) == pytest.approx(3.0)
     assert "| MuZero | **170.00 ± 142.36** (2) |" in report.read_text()
     assert (results / "figures" / "hybrid.png").read_bytes()[:8] == PNG
+
+    # learning speed: whole-curve means 1150/6 and 2000/6; the mark 35 first reached at 499 and 250
+    speed = {r["variant"]: r for r in rows(results / "speed.csv")}
+    seed_means = [1150 / 6, 2000 / 6]
+    assert float(speed["MuZero"]["curve_mean"]) == pytest.approx(sum(seed_means) / 2)
+    assert float(speed["MuZero"]["curve_std"]) == pytest.approx(abs(seed_means[1] - seed_means[0]) / 2)
+    assert float(speed["MuZero"]["median_first_step"]) == pytest.approx(374.5)
+    assert (speed["MuZero"]["reached"], speed["l^g + l^c"]["reached"]) == ("2", "0")
+    assert "| MuZero | 262.50 ± 70.83 | 374 (2/2) |" in report.read_text()
+    assert "| l<sup>g</sup> + l<sup>c</sup> | 2.33 ± 0.00 | never (0/1) |" in report.read_text()
+    assert parse_thresholds(["LunarLander-v3=100"])["LunarLander-v3"] == 100.0
+    with pytest.raises(ConfigError, match="ENV=REWARD"):
+        parse_thresholds(["LunarLander-v3"])
 
 
 def test_a_resumed_runs_repeated_step_keeps_its_last_value(tmp_path: Path) -> None:
