@@ -26,6 +26,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help=f"stored positions to unroll from, per run (default {SAMPLES})")
     parser.add_argument("--horizon", type=int, help="unroll steps (default 3K, K = the run's unroll_steps)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the position sample")
+    parser.add_argument("--reuse", action="store_true",
+                        help="a run without a checkpoint (checkpoints are not committed, so a fresh "
+                        "checkout of a reproduction has none) keeps its rows from OUT/per_run.csv, "
+                        "made earlier on the machine that trained it")
 
 
 @dataclass
@@ -35,6 +39,32 @@ class RunDiagnostics:
     config: MuZeroConfig
     step: int
     rows: list[dict[str, float]]
+
+
+def read_per_run(path: Path) -> dict[str, list[dict]]:
+    """Rows of an earlier per_run.csv by run directory, values as numbers."""
+    if not path.is_file():
+        return {}
+    found: dict[str, list[dict]] = {}
+    with open(path, newline="") as f:
+        for row in csv.DictReader(f):
+            run_dir, label = row.pop("run_dir"), row.pop("label")
+            values = {k: float(v) for k, v in row.items()}
+            values.update(k=int(values["k"]), count=int(values["count"]), trained=int(values["trained"]),
+                          label=label)
+            found.setdefault(run_dir, []).append(values)
+    return found
+
+
+def _reused_run(run_dir: Path, label: str | None, rows: list[dict]) -> RunDiagnostics:
+    from muzero_cli.embedded_trainer import load_run_config
+
+    config = load_run_config(run_dir)
+    # per_run.csv files written before the step column: a finished run's last checkpoint
+    step = int(rows[0].get("step", config.pretrain_steps + config.training_steps))
+    stored_label = rows[0]["label"]
+    rows = [{k: v for k, v in r.items() if k not in ("label", "step")} for r in rows]
+    return RunDiagnostics(run_dir, label or stored_label, config, step, rows)
 
 
 def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | None,
@@ -61,6 +91,12 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
     rows = unroll_errors(network, batch, config.unroll_steps, seed)
     return RunDiagnostics(run_dir, label or paper_label(config), config, int(state["learner"]["step"]),
                           rows)
+
+
+def _has_checkpoint(run_dir: Path) -> bool:
+    from muzero_core.checkpoint import list_checkpoints
+
+    return (run_dir / "checkpoints").is_dir() and bool(list_checkpoints(run_dir / "checkpoints"))
 
 
 def _write_csv(path: Path, rows: list[dict], first: list[str]) -> None:
@@ -171,16 +207,22 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError("--samples and --horizon must be at least 1")
     out = Path(args.out) if args.out else run_dirs[0] / "diagnostics"
     labels = args.label or [None] * len(run_dirs)
-    runs = [diagnose_run(d, label, args.samples, args.horizon, args.seed)
-            for d, label in zip(run_dirs, labels)]
+    earlier = read_per_run(out / "per_run.csv") if args.reuse else {}
+    runs = []
+    for run_dir, label in zip(run_dirs, labels):
+        if str(run_dir) in earlier and not _has_checkpoint(run_dir):
+            print(f"{run_dir}: no checkpoint here, its rows come from {out / 'per_run.csv'}")
+            runs.append(_reused_run(run_dir, label, earlier[str(run_dir)]))
+        else:
+            runs.append(diagnose_run(run_dir, label, args.samples, args.horizon, args.seed))
     groups: dict[str, list[dict]] = {}
     for label in dict.fromkeys(r.label for r in runs):
         groups[label] = average_rows([r.rows for r in runs if r.label == label])
     out.mkdir(parents=True, exist_ok=True)
     _write_csv(out / "diagnostics.csv", [{"label": lb, **row} for lb, rows in groups.items() for row in rows],
                ["label"])
-    _write_csv(out / "per_run.csv", [{"run_dir": str(r.run_dir), "label": r.label, **row}
-                                     for r in runs for row in r.rows], ["run_dir", "label"])
+    _write_csv(out / "per_run.csv", [{"run_dir": str(r.run_dir), "label": r.label, "step": r.step, **row}
+                                     for r in runs for row in r.rows], ["run_dir", "label", "step"])
     (out / "diagnostics.md").write_text(_markdown(groups, runs))
     _plot(out, groups, runs)
     print(out / "diagnostics.md")

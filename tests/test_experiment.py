@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import math
+import shutil
 from pathlib import Path
 
 import pytest
@@ -212,3 +213,24 @@ def test_diagnose_a_tiny_run(grid: tuple[Path, Path, dict], tmp_path: Path) -> N
     grouped = rows(tmp_path / "cmp" / "diagnostics.csv")
     assert {(r["label"], r["runs"]) for r in grouped} == {("MuZero", "2"), ("l^g + l^c", "2")}
     assert all(float(r["consistency_l2"]) == 0.0 for r in grouped if r["k"] == "0")
+
+
+def test_diagnose_reuses_the_rows_of_a_run_whose_checkpoints_are_gone(
+        grid: tuple[Path, Path, dict], tmp_path: Path) -> None:
+    _, out, _ = grid
+    runs = []
+    for group, tag in (("default", "0.0"), ("hybrid", "1.0")):
+        runs.append(tmp_path / group)
+        shutil.copytree(run_dir(out, group, tag, 0), runs[-1])
+    cmp = tmp_path / "cmp"
+    args = ["diagnose", *map(str, runs), "--out", str(cmp), "--samples", "100"]
+    assert main(args) == 0
+    before = (cmp / "diagnostics.csv").read_text()
+    per_run = rows(cmp / "per_run.csv")
+    assert {r["step"] for r in per_run} == {"20"}
+
+    shutil.rmtree(runs[0] / "checkpoints")  # as in a fresh checkout: checkpoints are not committed
+    assert main(args) == 2  # without --reuse: the missing checkpoint is an error
+    assert main([*args, "--reuse"]) == 0
+    assert (cmp / "diagnostics.csv").read_text() == before
+    assert rows(cmp / "per_run.csv") == per_run
