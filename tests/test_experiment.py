@@ -73,6 +73,12 @@ def test_paper_presets_expand_to_the_papers_grid(tmp_path: Path) -> None:
     assert {s.env for s in specs} == {"LunarLander-v3"}
     assert all(s.config.training_steps == 100 and s.config.num_envs == 8 for s in specs)
 
+    limited, _ = read_grid("paper-cartpole-sample-limited")
+    specs = resolve_runs(limited, tmp_path, [])
+    assert len(specs) == 4 * 3
+    assert all((s.config.train_steps_per_env_step, s.config.num_envs, s.config.training_steps)
+               == (1.5, 1, 10000) for s in specs)
+
 
 def test_sweeps_and_bad_grids(tmp_path: Path) -> None:
     path = tmp_path / "sweep.yaml"
