@@ -8,6 +8,7 @@ seeds:
 - 1
 - 2
 - 3
+- 4
 seeds_planned:
 - 0
 - 1
@@ -35,3 +36,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr0.5/seed3
   wall_s: 124.44
   env_steps: 783488
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr0.5/seed4
+  wall_s: 96.65
+  env_steps: 646624

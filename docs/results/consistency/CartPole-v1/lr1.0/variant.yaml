@@ -8,6 +8,7 @@ seeds:
 - 1
 - 2
 - 3
+- 4
 seeds_planned:
 - 0
 - 1
@@ -35,3 +36,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr1.0/seed3
   wall_s: 118.26
   env_steps: 779392
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr1.0/seed4
+  wall_s: 96.58
+  env_steps: 724512

@@ -8,6 +8,7 @@ seeds:
 - 1
 - 2
 - 3
+- 4
 seeds_planned:
 - 0
 - 1
@@ -34,3 +35,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole/runs/default/CartPole-v1/lr0.0/seed3
   wall_s: 119.88
   env_steps: 746912
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole/runs/default/CartPole-v1/lr0.0/seed4
+  wall_s: 94.15
+  env_steps: 656064

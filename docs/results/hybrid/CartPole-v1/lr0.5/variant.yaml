@@ -7,6 +7,8 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
 seeds_planned:
 - 0
 - 1
@@ -31,3 +33,11 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr0.5/seed2
   wall_s: 129.27
   env_steps: 862720
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr0.5/seed3
+  wall_s: 131.03
+  env_steps: 765824
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr0.5/seed4
+  wall_s: 102.17
+  env_steps: 766016

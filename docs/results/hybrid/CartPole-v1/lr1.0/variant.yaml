@@ -7,6 +7,8 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
 seeds_planned:
 - 0
 - 1
@@ -31,3 +33,11 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr1.0/seed2
   wall_s: 134.4
   env_steps: 905792
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr1.0/seed3
+  wall_s: 120.39
+  env_steps: 743168
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole/runs/hybrid/CartPole-v1/lr1.0/seed4
+  wall_s: 103.9
+  env_steps: 774048

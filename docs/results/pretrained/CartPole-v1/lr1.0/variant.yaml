@@ -7,6 +7,8 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
 seeds_planned:
 - 0
 - 1
@@ -32,3 +34,11 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed2
   wall_s: 186.9
   env_steps: 1151424
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed3
+  wall_s: 141.02
+  env_steps: 1015648
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed4
+  wall_s: 139.59
+  env_steps: 983904

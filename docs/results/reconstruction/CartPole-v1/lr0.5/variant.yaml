@@ -8,6 +8,7 @@ seeds:
 - 1
 - 2
 - 3
+- 4
 seeds_planned:
 - 0
 - 1
@@ -35,3 +36,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole/runs/reconstruction/CartPole-v1/lr0.5/seed3
   wall_s: 143.59
   env_steps: 822496
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole/runs/reconstruction/CartPole-v1/lr0.5/seed4
+  wall_s: 100.21
+  env_steps: 712704
