@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -106,13 +107,37 @@ class SpeedStats:
 def learning_speed(curves: list[Curve], threshold: float) -> SpeedStats:
     """How fast the seeds learned: their whole-curve mean, and when each first reached `threshold`."""
     curves = [c for c in curves if c]
-    means = [float(np.mean(list(c.values()))) for c in curves]
+    means = seed_means(curves)
     firsts = [next(s for s, r in c.items() if r >= threshold) for c in curves
               if any(r >= threshold for r in c.values())]
     nan = float("nan")
     return SpeedStats(float(np.mean(means)) if means else nan, float(np.std(means)) if means else nan,
                       threshold, len(firsts), len(curves),
                       float(np.median(firsts)) if firsts else nan)
+
+
+def permutation_p_value(base: list[float], other: list[float], draws: int = 20000) -> float:
+    """One-sided p of mean(other) - mean(base) under random relabelling of the pooled values:
+    exact over every split when there are at most `draws` of them, else from `draws` seeded
+    shuffles."""
+    if not base or not other:
+        return float("nan")
+    pooled = np.array(base + other, np.float64)
+    n, observed = len(other), float(np.mean(other) - np.mean(base))
+    if math.comb(len(pooled), n) <= draws:
+        splits = [np.isin(np.arange(len(pooled)), idx)
+                  for idx in itertools.combinations(range(len(pooled)), n)]
+    else:
+        rng = np.random.default_rng(0)
+        splits = [np.isin(np.arange(len(pooled)), rng.permutation(len(pooled))[:n]) for _ in range(draws)]
+    diffs = np.array([pooled[m].mean() - pooled[~m].mean() for m in splits])
+    above = int(np.sum(diffs >= observed - 1e-9))
+    # sampled: count the observed labelling itself, so p is never 0 (Phipson and Smyth)
+    return above / len(splits) if len(splits) == math.comb(len(pooled), n) else (above + 1) / (draws + 1)
+
+
+def seed_means(curves: list[Curve]) -> list[float]:
+    return [float(np.mean(list(c.values()))) for c in curves if c]
 
 
 def parse_thresholds(specs: list[str]) -> dict[str, float]:
@@ -231,19 +256,27 @@ def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key],
         return []
     speed = {(g, e, t): learning_speed(_curves_of(items[(g, e, t)]), thresholds[e])
              for g, t in keys for e in marked if (g, e, t) in items}
+    # is a variant's whole-run mean above MuZero's by more than relabelling its seeds would give?
+    p_values = {(g, e, t): permutation_p_value(seed_means(_curves_of(items[(DEFAULT[0], e, DEFAULT[1])])),
+                                               seed_means(_curves_of(items[(g, e, t)])))
+                for g, e, t in speed if (g, t) != DEFAULT and (DEFAULT[0], e, DEFAULT[1]) in items}
     with open(out / "speed.csv", "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["variant", "group", "weight", "env", "curve_mean", "curve_std", "threshold",
-                         "reached", "seeds", "median_first_step"])
+                         "reached", "seeds", "median_first_step", "p_above_muzero"])
         for (g, e, t), v in speed.items():
             writer.writerow([_label(items[(g, e, t)]), g, t, e, v.curve_mean, v.curve_std, v.threshold,
-                             v.reached, v.seeds, v.median_step])
+                             v.reached, v.seeds, v.median_step, p_values.get((g, e, t), float("nan"))])
     lines = ["## Learning speed", "",
              "Mean reward over the whole run (each seed's mean over all its evaluations, then mean ± "
              "std across seeds), and the median over seeds of the first training step whose "
-             "evaluation reached the mark (in brackets: seeds that reached it).", "",
-             "| | " + " | ".join(f"{e}: whole-run mean | first step >= {thresholds[e]:g}" for e in marked)
-             + " |", "| --- |" + " --- | --- |" * len(marked)]
+             "evaluation reached the mark (in brackets: seeds that reached it). p: the one-sided "
+             "permutation test of the seeds' whole-run means against MuZero's (the share of "
+             "relabellings of the pooled seeds whose difference is at least the observed one; the "
+             "smallest possible p is 1 / C(n + m, n): 0.004 for 5 seeds against 5, 0.05 for 3 "
+             "against 3).", "",
+             "| | " + " | ".join(f"{e}: whole-run mean | p | first step >= {thresholds[e]:g}"
+                                 for e in marked) + " |", "| --- |" + " --- | --- | --- |" * len(marked)]
     for g, t in keys:
         present = [e for e in marked if (g, e, t) in items]
         if not present:
@@ -252,10 +285,12 @@ def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key],
         for e in marked:
             v = speed.get((g, e, t))
             if v is None:
-                cells += ["–", "–"]
+                cells += ["–", "–", "–"]
                 continue
             first = "never" if v.reached == 0 else f"{v.median_step:.0f}"
-            cells += [f"{v.curve_mean:.2f} ± {v.curve_std:.2f}", f"{first} ({v.reached}/{v.seeds})"]
+            p = p_values.get((g, e, t))
+            cells += [f"{v.curve_mean:.2f} ± {v.curve_std:.2f}", "–" if p is None else f"{p:.3f}",
+                      f"{first} ({v.reached}/{v.seeds})"]
         lines.append(f"| {markdown_label(_label(items[(g, present[0], t)]))} | " + " | ".join(cells) + " |")
     return lines + [""]
 

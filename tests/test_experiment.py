@@ -15,7 +15,7 @@ from cli_helpers import muzero, rows
 from muzero_cli.experiments.grid import read_grid, resolve_runs
 from muzero_cli.experiments.layout import read_curve, write_curve
 from muzero_cli.main import main
-from muzero_cli.report_command import parse_thresholds, write_report
+from muzero_cli.report_command import parse_thresholds, permutation_p_value, write_report
 from muzero_core.config import ConfigError
 
 TINY = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
@@ -183,8 +183,15 @@ def test_report_mean_and_std_match_a_hand_computation(tmp_path: Path) -> None:
     assert float(speed["MuZero"]["curve_std"]) == pytest.approx(abs(seed_means[1] - seed_means[0]) / 2)
     assert float(speed["MuZero"]["median_first_step"]) == pytest.approx(374.5)
     assert (speed["MuZero"]["reached"], speed["l^g + l^c"]["reached"]) == ("2", "0")
-    assert "| MuZero | 262.50 ± 70.83 | 374 (2/2) |" in report.read_text()
-    assert "| l<sup>g</sup> + l<sup>c</sup> | 2.33 ± 0.00 | never (0/1) |" in report.read_text()
+    assert "| MuZero | 262.50 ± 70.83 | – | 374 (2/2) |" in report.read_text()
+    # p against MuZero: 2.33 below both seeds' means, so every one of the 3 splits is >= it
+    assert "| l<sup>g</sup> + l<sup>c</sup> | 2.33 ± 0.00 | 1.000 | never (0/1) |" in report.read_text()
+    # by hand: 6 splits of [1, 2 | 3, 4]; only {3, 4} differs by >= the observed 2
+    assert permutation_p_value([1.0, 2.0], [3.0, 4.0]) == pytest.approx(1 / 6)
+    assert permutation_p_value([3.0, 4.0], [1.0, 2.0]) == pytest.approx(1.0)
+    # C(24, 12) > 1000 splits: sampled
+    assert permutation_p_value(list(range(12)), list(range(12, 24)), draws=1000) == pytest.approx(1 / 1001)
+    assert 0.4 < permutation_p_value(list(range(12)), list(range(12)), draws=1000) < 0.7
     assert parse_thresholds(["LunarLander-v3=100"])["LunarLander-v3"] == 100.0
     with pytest.raises(ConfigError, match="ENV=REWARD"):
         parse_thresholds(["LunarLander-v3"])
