@@ -1,0 +1,53 @@
+grid: paper-cartpole-sample-limited
+seeds: null
+steps: null
+set: []
+runs:
+- variant: muzero
+  label: MuZero
+  seed: 0
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed0
+- variant: lg
+  label: l^g
+  seed: 0
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/reconstruction/CartPole-v1/lr1.0/seed0
+- variant: lc
+  label: l^c
+  seed: 0
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/consistency/CartPole-v1/lr1.0/seed0
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 0
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/hybrid/CartPole-v1/lr1.0/seed0
+- variant: muzero
+  label: MuZero
+  seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed1
+- variant: lg
+  label: l^g
+  seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/reconstruction/CartPole-v1/lr1.0/seed1
+- variant: lc
+  label: l^c
+  seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/consistency/CartPole-v1/lr1.0/seed1
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/hybrid/CartPole-v1/lr1.0/seed1
+- variant: muzero
+  label: MuZero
+  seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed2
+- variant: lg
+  label: l^g
+  seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/reconstruction/CartPole-v1/lr1.0/seed2
+- variant: lc
+  label: l^c
+  seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/consistency/CartPole-v1/lr1.0/seed2
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/hybrid/CartPole-v1/lr1.0/seed2
