@@ -69,13 +69,13 @@ def test_paper_presets_expand_to_the_papers_grid(tmp_path: Path) -> None:
 
     lunar, _ = read_grid("paper-lunarlander")
     specs = resolve_runs(lunar, tmp_path, ["num_envs=8"], steps=100, seeds=2)
-    assert len(specs) == 3 * 2
+    assert len(specs) == 5 * 2
     assert {s.env for s in specs} == {"LunarLander-v3"}
     assert all(s.config.training_steps == 100 and s.config.num_envs == 8 for s in specs)
 
     limited, _ = read_grid("paper-cartpole-sample-limited")
     specs = resolve_runs(limited, tmp_path, [])
-    assert len(specs) == 4 * 3
+    assert len(specs) == 4 * 5
     assert all((s.config.train_steps_per_env_step, s.config.num_envs, s.config.training_steps)
                == (1.5, 1, 10000) for s in specs)
 

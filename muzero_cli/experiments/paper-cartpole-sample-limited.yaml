@@ -3,10 +3,10 @@
 # environment steps. `paper-cartpole` lets the 32 actor envs play freely (about 75 environment
 # steps per training step, ~750,000 in a run), where every variant reaches CartPole's ceiling
 # of 500. Here the rate limiter holds the paper's ratio and one env plays: MuZero, l^g, l^c and
-# l^g + l^c x 3 seeds. Format: see paper-cartpole.yaml.
+# l^g + l^c x 5 seeds. Format: see paper-cartpole.yaml.
 name: paper-cartpole-sample-limited
 base: cartpole
-seeds: 3
+seeds: 5
 set:
   training_steps: 10000
   train_steps_per_env_step: 1.5
