@@ -51,3 +51,35 @@ runs:
   label: l^g + l^c
   seed: 2
   run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/hybrid/CartPole-v1/lr1.0/seed2
+- variant: muzero
+  label: MuZero
+  seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed3
+- variant: lg
+  label: l^g
+  seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/reconstruction/CartPole-v1/lr1.0/seed3
+- variant: lc
+  label: l^c
+  seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/consistency/CartPole-v1/lr1.0/seed3
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/hybrid/CartPole-v1/lr1.0/seed3
+- variant: muzero
+  label: MuZero
+  seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed4
+- variant: lg
+  label: l^g
+  seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/reconstruction/CartPole-v1/lr1.0/seed4
+- variant: lc
+  label: l^c
+  seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/consistency/CartPole-v1/lr1.0/seed4
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/hybrid/CartPole-v1/lr1.0/seed4

@@ -7,10 +7,14 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
 seeds_planned:
 - 0
 - 1
 - 2
+- 3
+- 4
 training_steps: 10000
 pretrain_steps: 0
 overrides: {}
@@ -27,3 +31,11 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed2
   wall_s: 66.37
   env_steps: 6871
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed3
+  wall_s: 72.33
+  env_steps: 6897
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-sample-limited/runs/default/CartPole-v1/lr0.0/seed4
+  wall_s: 67.55
+  env_steps: 6925
