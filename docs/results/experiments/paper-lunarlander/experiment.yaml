@@ -7,6 +7,14 @@ runs:
   label: MuZero
   seed: 0
   run_dir: docs/results/experiments/paper-lunarlander/runs/default/LunarLander-v3/lr0.0/seed0
+- variant: lg
+  label: l^g
+  seed: 0
+  run_dir: docs/results/experiments/paper-lunarlander/runs/reconstruction/LunarLander-v3/lr1.0/seed0
+- variant: lc
+  label: l^c
+  seed: 0
+  run_dir: docs/results/experiments/paper-lunarlander/runs/consistency/LunarLander-v3/lr1.0/seed0
 - variant: lg-lc
   label: l^g + l^c
   seed: 0
@@ -19,6 +27,14 @@ runs:
   label: MuZero
   seed: 1
   run_dir: docs/results/experiments/paper-lunarlander/runs/default/LunarLander-v3/lr0.0/seed1
+- variant: lg
+  label: l^g
+  seed: 1
+  run_dir: docs/results/experiments/paper-lunarlander/runs/reconstruction/LunarLander-v3/lr1.0/seed1
+- variant: lc
+  label: l^c
+  seed: 1
+  run_dir: docs/results/experiments/paper-lunarlander/runs/consistency/LunarLander-v3/lr1.0/seed1
 - variant: lg-lc
   label: l^g + l^c
   seed: 1
@@ -31,6 +47,14 @@ runs:
   label: MuZero
   seed: 2
   run_dir: docs/results/experiments/paper-lunarlander/runs/default/LunarLander-v3/lr0.0/seed2
+- variant: lg
+  label: l^g
+  seed: 2
+  run_dir: docs/results/experiments/paper-lunarlander/runs/reconstruction/LunarLander-v3/lr1.0/seed2
+- variant: lc
+  label: l^c
+  seed: 2
+  run_dir: docs/results/experiments/paper-lunarlander/runs/consistency/LunarLander-v3/lr1.0/seed2
 - variant: lg-lc
   label: l^g + l^c
   seed: 2
