@@ -41,30 +41,41 @@ class RunDiagnostics:
     rows: list[dict[str, float]]
 
 
-def read_per_run(path: Path) -> dict[str, list[dict]]:
-    """Rows of an earlier per_run.csv by run directory, values as numbers."""
+class NoCheckpoint(ConfigError):
+    """A run directory without a checkpoint that holds its replay buffer."""
+
+
+@dataclass
+class EarlierRun:
+    """One run's rows in an earlier per_run.csv."""
+
+    label: str
+    step: int | None  # None in files written before the step column
+    rows: list[dict[str, float]]
+
+
+def read_per_run(path: Path) -> dict[str, EarlierRun]:
+    """The runs of an earlier per_run.csv by run directory, values as numbers."""
     if not path.is_file():
         return {}
-    found: dict[str, list[dict]] = {}
+    found: dict[str, EarlierRun] = {}
     with open(path, newline="") as f:
         for row in csv.DictReader(f):
-            run_dir, label = row.pop("run_dir"), row.pop("label")
-            values = {k: float(v) for k, v in row.items()}
-            values.update(k=int(values["k"]), count=int(values["count"]), trained=int(values["trained"]),
-                          label=label)
-            found.setdefault(run_dir, []).append(values)
+            run_dir, label, step = row.pop("run_dir"), row.pop("label"), row.pop("step", None)
+            values: dict = {k: float(v) for k, v in row.items()}
+            values.update(k=int(values["k"]), count=int(values["count"]), trained=int(values["trained"]))
+            earlier = found.setdefault(run_dir, EarlierRun(label, int(step) if step else None, []))
+            earlier.rows.append(values)
     return found
 
 
-def _reused_run(run_dir: Path, label: str | None, rows: list[dict]) -> RunDiagnostics:
+def _reused_run(run_dir: Path, label: str | None, earlier: EarlierRun) -> RunDiagnostics:
     from muzero_cli.embedded_trainer import load_run_config
 
     config = load_run_config(run_dir)
-    # per_run.csv files written before the step column: a finished run's last checkpoint
-    step = int(rows[0].get("step", config.pretrain_steps + config.training_steps))
-    stored_label = rows[0]["label"]
-    rows = [{k: v for k, v in r.items() if k not in ("label", "step")} for r in rows]
-    return RunDiagnostics(run_dir, label or stored_label, config, step, rows)
+    # without the step column: a finished run's last checkpoint
+    step = earlier.step if earlier.step is not None else config.pretrain_steps + config.training_steps
+    return RunDiagnostics(run_dir, label or earlier.label, config, step, earlier.rows)
 
 
 def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | None,
@@ -80,7 +91,7 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
     config = load_run_config(run_dir)
     found = load_latest(run_dir / "checkpoints")
     if found is None or found[1] is None:
-        raise ConfigError(f"{run_dir}: no checkpoint with a stored replay buffer in checkpoints/")
+        raise NoCheckpoint(f"{run_dir}: no checkpoint with a stored replay buffer in checkpoints/")
     state, arrays = found
     shape = NetworkShape.from_config(config, arrays["obs"].shape[1], arrays["policy"].shape[1])
     network = MuZeroNetwork(shape)
@@ -91,12 +102,6 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
     rows = unroll_errors(network, batch, config.unroll_steps, seed)
     return RunDiagnostics(run_dir, label or paper_label(config), config, int(state["learner"]["step"]),
                           rows)
-
-
-def _has_checkpoint(run_dir: Path) -> bool:
-    from muzero_core.checkpoint import list_checkpoints
-
-    return (run_dir / "checkpoints").is_dir() and bool(list_checkpoints(run_dir / "checkpoints"))
 
 
 def _write_csv(path: Path, rows: list[dict], first: list[str]) -> None:
@@ -210,11 +215,13 @@ def run(args: argparse.Namespace) -> int:
     earlier = read_per_run(out / "per_run.csv") if args.reuse else {}
     runs = []
     for run_dir, label in zip(run_dirs, labels):
-        if str(run_dir) in earlier and not _has_checkpoint(run_dir):
+        try:
+            runs.append(diagnose_run(run_dir, label, args.samples, args.horizon, args.seed))
+        except NoCheckpoint:
+            if str(run_dir) not in earlier:
+                raise
             print(f"{run_dir}: no checkpoint here, its rows come from {out / 'per_run.csv'}")
             runs.append(_reused_run(run_dir, label, earlier[str(run_dir)]))
-        else:
-            runs.append(diagnose_run(run_dir, label, args.samples, args.horizon, args.seed))
     groups: dict[str, list[dict]] = {}
     for label in dict.fromkeys(r.label for r in runs):
         groups[label] = average_rows([r.rows for r in runs if r.label == label])

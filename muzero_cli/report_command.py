@@ -96,8 +96,9 @@ def final_window_stats(curves: list[Curve], window: int = WINDOW) -> FinalStats:
 
 @dataclass(frozen=True)
 class SpeedStats:
-    curve_mean: float  # mean over seeds of each seed's mean reward over all its evaluations
-    curve_std: float  # std of those seed means (ddof=0)
+    seed_means: list[float]  # each seed's mean reward over all its evaluations
+    curve_mean: float  # their mean
+    curve_std: float  # their std (ddof=0)
     threshold: float
     reached: int  # seeds whose curve reached the threshold
     seeds: int
@@ -107,13 +108,12 @@ class SpeedStats:
 def learning_speed(curves: list[Curve], threshold: float) -> SpeedStats:
     """How fast the seeds learned: their whole-curve mean, and when each first reached `threshold`."""
     curves = [c for c in curves if c]
-    means = seed_means(curves)
-    firsts = [next(s for s, r in c.items() if r >= threshold) for c in curves
-              if any(r >= threshold for r in c.values())]
+    means = [float(np.mean(list(c.values()))) for c in curves]
+    firsts = [s for s in (next((s for s, r in c.items() if r >= threshold), None) for c in curves)
+              if s is not None]
     nan = float("nan")
-    return SpeedStats(float(np.mean(means)) if means else nan, float(np.std(means)) if means else nan,
-                      threshold, len(firsts), len(curves),
-                      float(np.median(firsts)) if firsts else nan)
+    return SpeedStats(means, float(np.mean(means)) if means else nan, float(np.std(means)) if means else nan,
+                      threshold, len(firsts), len(curves), float(np.median(firsts)) if firsts else nan)
 
 
 def permutation_p_value(base: list[float], other: list[float], draws: int = 20000) -> float:
@@ -123,21 +123,19 @@ def permutation_p_value(base: list[float], other: list[float], draws: int = 2000
     if not base or not other:
         return float("nan")
     pooled = np.array(base + other, np.float64)
-    n, observed = len(other), float(np.mean(other) - np.mean(base))
-    if math.comb(len(pooled), n) <= draws:
-        splits = [np.isin(np.arange(len(pooled)), idx)
-                  for idx in itertools.combinations(range(len(pooled)), n)]
+    size, n = len(pooled), len(other)
+    exact = math.comb(size, n) <= draws
+    if exact:
+        picks = np.array(list(itertools.combinations(range(size), n)))
     else:
         rng = np.random.default_rng(0)
-        splits = [np.isin(np.arange(len(pooled)), rng.permutation(len(pooled))[:n]) for _ in range(draws)]
-    diffs = np.array([pooled[m].mean() - pooled[~m].mean() for m in splits])
-    above = int(np.sum(diffs >= observed - 1e-9))
+        picks = np.array([rng.permutation(size)[:n] for _ in range(draws)])
+    # a split's difference of means from the sum of the values labelled "other"
+    picked = pooled[picks].sum(axis=1)
+    diffs = picked / n - (pooled.sum() - picked) / (size - n)
+    above = int(np.sum(diffs >= float(np.mean(other) - np.mean(base)) - 1e-9))
     # sampled: count the observed labelling itself, so p is never 0 (Phipson and Smyth)
-    return above / len(splits) if len(splits) == math.comb(len(pooled), n) else (above + 1) / (draws + 1)
-
-
-def seed_means(curves: list[Curve]) -> list[float]:
-    return [float(np.mean(list(c.values()))) for c in curves if c]
+    return above / len(picks) if exact else (above + 1) / (draws + 1)
 
 
 def parse_thresholds(specs: list[str]) -> dict[str, float]:
@@ -257,9 +255,9 @@ def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key],
     speed = {(g, e, t): learning_speed(_curves_of(items[(g, e, t)]), thresholds[e])
              for g, t in keys for e in marked if (g, e, t) in items}
     # is a variant's whole-run mean above MuZero's by more than relabelling its seeds would give?
-    p_values = {(g, e, t): permutation_p_value(seed_means(_curves_of(items[(DEFAULT[0], e, DEFAULT[1])])),
-                                               seed_means(_curves_of(items[(g, e, t)])))
-                for g, e, t in speed if (g, t) != DEFAULT and (DEFAULT[0], e, DEFAULT[1]) in items}
+    muzero = {e: speed[(DEFAULT[0], e, DEFAULT[1])] for e in marked if (DEFAULT[0], e, DEFAULT[1]) in speed}
+    p_values = {(g, e, t): permutation_p_value(muzero[e].seed_means, v.seed_means)
+                for (g, e, t), v in speed.items() if (g, t) != DEFAULT and e in muzero}
     with open(out / "speed.csv", "w", newline="") as f:
         writer = csv.writer(f)
         writer.writerow(["variant", "group", "weight", "env", "curve_mean", "curve_std", "threshold",
