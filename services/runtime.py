@@ -131,20 +131,25 @@ class ServiceRuntime:
             futures.ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"{name}-grpc"),
             interceptors=[_ServerInterceptor(security.token, self.grpc_errors, max_message_bytes)],
             # the transport takes twice the limit, so that a request a little over it gets a
-            # message saying so (INVALID_ARGUMENT) rather than only gRPC's RESOURCE_EXHAUSTED
-            options=grpc_options(2 * max_message_bytes))
+            # message saying so (INVALID_ARGUMENT) rather than only gRPC's RESOURCE_EXHAUSTED.
+            # No SO_REUSEPORT (gRPC's default on Linux): a second server on a taken port would
+            # bind too and silently get half of the first one's calls; here it fails to start.
+            options=[*grpc_options(2 * max_message_bytes), ("grpc.so_reuseport", 0)])
         self.health = health.HealthServicer()
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.server)
         address = f"{bind}:{grpc_port}"
-        if security.tls:
-            assert security.tls_key is not None
-            creds = grpc.ssl_server_credentials([(security.tls_key.read_bytes(),
-                                                  security.tls_cert.read_bytes())])
-            self.port = self.server.add_secure_port(address, creds)
-        else:
-            self.port = self.server.add_insecure_port(address)
+        try:
+            if security.tls:
+                assert security.tls_key is not None
+                creds = grpc.ssl_server_credentials([(security.tls_key.read_bytes(),
+                                                      security.tls_cert.read_bytes())])
+                self.port = self.server.add_secure_port(address, creds)
+            else:
+                self.port = self.server.add_insecure_port(address)
+        except RuntimeError:  # grpcio raises where older releases returned 0
+            self.port = 0
         if self.port == 0:
-            raise OSError(f"{name}: cannot bind gRPC to {address}")
+            raise OSError(f"{name}: cannot bind gRPC to {address} (is another process listening there?)")
         if bind not in LOOPBACK and not security.protected:
             log.warning("%s listens on %s without TLS or a token: anyone who can reach this address "
                         "can call it (give --token-file or --tls-cert/--tls-key)", name, address)

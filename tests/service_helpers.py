@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import contextlib
 import shutil
-import socket
 import subprocess
 import sys
 import time
@@ -23,6 +22,7 @@ from prometheus_client.parser import text_string_to_metric_families
 
 from muzero_core.config import MuZeroConfig, load_config
 from muzero_core.game import GameRecord
+from services.launcher import free_port
 from services.metrics import ReplayMetrics
 from services.replay import ReplayServicer
 from services.replay_store import RedisReplayStore
@@ -37,12 +37,6 @@ REPO = Path(__file__).resolve().parents[1]
 TINY = ["num_simulations=8", "num_envs=4", "batch_size=32", "unroll_steps=5", "td_steps=10",
         "min_replay_positions=200", "eval_interval=40", "eval_episodes=2", "checkpoint_interval=40",
         "max_episode_steps=100", "training_steps=100000"]
-
-
-def free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return s.getsockname()[1]
 
 
 def wait_for(predicate, timeout: float, what: str, interval: float = 0.2):

@@ -24,6 +24,7 @@ from service_helpers import (
 )
 
 from muzero_core.checkpoint import load_latest, save_checkpoint
+from services.launcher import free_port
 from services.replay_store import RedisReplayStore
 from services.runtime import Security, ServiceRuntime, connect
 from services.wire import muzero_pb2 as pb
@@ -121,6 +122,19 @@ def test_unprotected_bind_beyond_loopback_is_logged(caplog) -> None:
         ServiceRuntime("replay", "0.0.0.0", 0, None, Security(token=TOKEN), 1 << 20).stop(0)
         ServiceRuntime("replay", "127.0.0.1", 0, None, Security(), 1 << 20).stop(0)
         assert "without TLS or a token" not in caplog.text
+
+
+def test_a_second_server_on_a_taken_port_fails_instead_of_sharing_it() -> None:
+    # gRPC's default SO_REUSEPORT would let it bind and take half of the first server's calls
+    first = ServiceRuntime("replay", "127.0.0.1", 0, None, Security(), 1 << 20)
+    first.server.start()
+    try:
+        with pytest.raises(OSError, match=f"learner: cannot bind gRPC to 127.0.0.1:{first.port}"):
+            ServiceRuntime("learner", "127.0.0.1", first.port, None, Security(), 1 << 20)
+    finally:
+        first.stop(0)
+    ports = [free_port() for _ in range(500)]
+    assert len(set(ports)) == len(ports)  # never the same port twice, though the OS may offer it
 
 
 class Payload:
