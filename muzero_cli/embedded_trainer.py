@@ -28,6 +28,7 @@ from muzero_core.learner import Learner
 from muzero_core.loss import TERMS
 from muzero_core.networks import NetworkShape
 from muzero_core.rate_limiter import RateLimiter
+from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
 from muzero_core.search import params_from_config
 from muzero_core.self_play import SelfPlay, env_spaces, evaluate, reanalyse
@@ -35,7 +36,8 @@ from muzero_core.self_play import SelfPlay, env_spaces, evaluate, reanalyse
 log = logging.getLogger("muzero.train")
 
 METRICS_HEADER = ["step", "training_step", "wall_s", "lr", "total", *TERMS, "env_steps", "games",
-                  "replay_positions", "reanalysed_games", "steps_per_s"]
+                  "replay_positions", "reanalysed_games", "reanalysis_share", "target_age",
+                  "steps_per_s"]
 LOG_INTERVAL = 10
 RUN_INFO_KEY = "run_info"
 
@@ -47,6 +49,7 @@ class _Shared:
     stop: bool = False
     env_steps: int = 0
     reanalysed_games: int = 0
+    reanalysis_share: float = 0.0
     error: BaseException | None = None
 
 
@@ -112,9 +115,7 @@ class EmbeddedTrainer:
             play = SelfPlay(c, c.num_envs, seed)
             params = params_from_config(c)
             rng = np.random.default_rng(seed + 7)
-            ratio = c.reanalyze_fraction / max(1.0 - c.reanalyze_fraction, 1e-9)
-            reanalysed = 0  # positions, measured against the env steps this thread played
-            start_steps = self.shared.env_steps
+            budget = ReanalysisBudget.from_config(c)  # counted from this thread's start
             while not self.shared.stop:
                 with self.lock:
                     held = self.limiter.insert_block_reason(self.replay.num_positions)
@@ -129,16 +130,18 @@ class EmbeddedTrainer:
                         for game in games:
                             self.replay.add_game(game)
                             self.limiter.inserted += game.length
-                if c.reanalyze and reanalysed < ratio * (self.shared.env_steps - start_steps):
+                            budget.played += game.length
+                if budget.allows():
                     with self.lock:
-                        picked = self.replay.stalest_game()
+                        picked = self.replay.pick_for_reanalysis(step)
                     if picked is not None:
                         game_id, observations = picked
                         policies, values, boot = reanalyse(weights, observations, params, rng)
                         with self.lock:
                             self.replay.update_targets(game_id, policies, values, boot, step)
-                        reanalysed += len(observations) - 1
+                        budget.reanalysed += len(observations) - 1
                         self.shared.reanalysed_games += 1
+                        self.shared.reanalysis_share = budget.share()
             play.close()
         except BaseException as exc:  # surfaced by the learner loop
             self.shared.error = exc
@@ -199,6 +202,7 @@ class EmbeddedTrainer:
                 if batch is None:
                     time.sleep(0.005)
                     continue
+                target_age = float(self.learner.training_step - batch.target_steps.mean())
                 terms, priorities = self.learner.train_step(batch)
                 if priorities is not None:
                     with self.lock:
@@ -211,7 +215,7 @@ class EmbeddedTrainer:
                     now = time.perf_counter()
                     rate = window_steps / max(now - window_start, 1e-9)
                     window_start, window_steps = now, 0
-                    self._log_metrics(terms, rate)
+                    self._log_metrics(terms, rate, target_age)
                     bar.update(step - bar.n)
                     bar.set_postfix(reward=self.last_eval, loss=round(terms["total"], 3),
                                     steps_s=round(rate, 1), refresh=False)
@@ -240,13 +244,14 @@ class EmbeddedTrainer:
         if self.shared.error is not None:
             raise RuntimeError(f"a worker thread failed: {self.shared.error!r}") from self.shared.error
 
-    def _log_metrics(self, terms: dict[str, float], rate: float) -> None:
+    def _log_metrics(self, terms: dict[str, float], rate: float, target_age: float) -> None:
         with self.lock:
             games, positions = self.replay.num_games, self.replay.num_positions
         row = [self.learner.step, self.learner.training_step, round(self._wall(), 3),
                self.config.learning_rate(self.learner.step - 1), terms["total"],
                *[terms.get(t, "") for t in TERMS], self.shared.env_steps, games, positions,
-               self.shared.reanalysed_games, round(rate, 2)]
+               self.shared.reanalysed_games, round(self.shared.reanalysis_share, 4),
+               round(target_age, 1), round(rate, 2)]
         _append(self.out / "metrics.csv", row)
 
 

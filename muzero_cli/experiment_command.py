@@ -53,6 +53,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", help="runs and results (default runs/<grid name>)")
     parser.add_argument("--results", help="where the paper's results layout goes (default OUT/results)")
     parser.add_argument("--seeds", type=int, help="seeds 0..N-1 instead of the grid's seeds")
+    parser.add_argument("--variants", help="comma-separated variant names: only these of the grid "
+                        "(e.g. muzero,lg-lc)")
     parser.add_argument("--steps", type=int, help="training steps of every run (after pretraining)")
     parser.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
                         help="config override for every run (a variant's own keys still win)")
@@ -282,7 +284,8 @@ def collect_results(specs: list[RunSpec], results: Path) -> list[Path]:
 
 def _write_plan(out: Path, grid_source: str, specs: list[RunSpec], args: argparse.Namespace) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    data = {"grid": grid_source, "seeds": args.seeds, "steps": args.steps, "set": list(args.set),
+    data = {"grid": grid_source, "seeds": args.seeds, "variants": args.variants, "steps": args.steps,
+            "set": list(args.set),
             "runs": [{"variant": s.variant.name, "label": s.variant.label, "seed": s.seed,
                       "run_dir": str(s.run_dir)} for s in specs]}
     (out / "experiment.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
@@ -309,6 +312,14 @@ def run(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path("runs") / grid.name
     results = Path(args.results) if args.results else out / "results"
     specs = resolve_runs(grid, out / "runs", list(args.set), args.steps, args.seeds)
+    if args.variants:
+        wanted = [name.strip() for name in args.variants.split(",") if name.strip()]
+        known = [v.name for v in grid.variants]
+        unknown = [name for name in wanted if name not in known]
+        if unknown:
+            raise ConfigError(f"--variants: {', '.join(unknown)} not in grid {grid.name} "
+                              f"(its variants: {', '.join(known)})")
+        specs = [s for s in specs if s.variant.name in wanted]
     _write_plan(out, args.grid, specs, args)
     # Ctrl-C and SIGTERM stop the grid the same way; a handled (not ignored) SIGINT also makes
     # the children's SIGINT default again, so that each can checkpoint when it is forwarded

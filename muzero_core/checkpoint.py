@@ -45,7 +45,7 @@ def load_latest(directory: Path) -> tuple[dict[str, Any], dict[str, np.ndarray] 
     import torch
 
     path = paths[-1]
-    state = torch.load(path, weights_only=True)
+    state = torch.load(path, weights_only=True, map_location="cpu")  # a GPU run resumes anywhere
     npz = path.with_suffix(".npz")
     arrays = None
     if npz.exists():

@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import difflib
 import math
+import re
 import typing
 from dataclasses import dataclass
 from importlib import resources
@@ -20,6 +21,7 @@ import yaml
 from muzero_core.value_scaling import transform
 
 PRESETS = ("cartpole", "lunarlander")
+DEVICE_PATTERN = re.compile(r"auto|cpu|cuda(:\d+)?")
 
 
 class ConfigError(ValueError):
@@ -56,6 +58,9 @@ class MuZeroConfig:
     lr_decay_steps: int = 1000
     weight_decay: float = 1e-4
     value_loss_weight: float = 1.0
+    # where the learner's network, optimiser and batches live: auto (cuda when available), cpu,
+    # cuda, cuda:N. The search always runs on the CPU (compiled), with weights copied there.
+    device: str = "auto"
     # The paper's variants
     reconstruction_weight: float = 0.0  # w_g
     consistency_weight: float = 0.0  # w_c
@@ -100,7 +105,11 @@ class MuZeroConfig:
         return current
 
     def learning_rate(self, step: int) -> float:
-        return self.lr_init * self.lr_decay_rate ** (step / self.lr_decay_steps)
+        """The rate at optimiser step `step` (pretraining included): the decay runs over training
+        steps of the full loss, so pretraining neither spends it nor delays it; pretraining steps
+        use the schedule from its own start."""
+        phase_step = step if step < self.pretrain_steps else step - self.pretrain_steps
+        return self.lr_init * self.lr_decay_rate ** (phase_step / self.lr_decay_steps)
 
 
 FIELDS = {f.name: f for f in dataclasses.fields(MuZeroConfig)}
@@ -175,6 +184,8 @@ def _validate(c: MuZeroConfig) -> None:
     _check(list(temps) == sorted(temps), "visit_softmax_temperatures", "steps must increase")
     _check(c.pretrain_steps == 0 or c.reconstruction_weight > 0 or c.consistency_weight > 0,
            "pretrain_steps", "pretraining needs reconstruction_weight or consistency_weight > 0")
+    _check(DEVICE_PATTERN.fullmatch(c.device) is not None, "device",
+           f"must be auto, cpu, cuda or cuda:N, got {c.device!r}")
     needed = transform(c.max_abs_return)
     _check(needed <= c.value_support_size, "value_support_size",
            f"{c.value_support_size} bins per side cannot represent returns up to "

@@ -60,12 +60,12 @@ def unroll_errors(network: MuZeroNetwork, batch: Batch, trained_unroll: int, see
     t = batch_to_tensors(batch)
     obs, mask = t["observations"], t["mask"] > 0
     shape = network.shape
-    states = unroll(network, obs, t["actions"])  # s^k_t, [B, H+1, S]
+    states, reward_logits = unroll(network, obs, t["actions"])  # s^k_t, [B, H+1, S]
     # h(o_{t+k}), [B, H+1, S], one k at a time as s^0_t = h(o_t) was: k = 0 matches bit for bit
     fresh = torch.stack([network.represent(obs[:, k]) for k in range(obs.shape[1])], dim=1)
     values = support_to_scalar(network.predict(states)[1], shape.value_support_size)
     fresh_values = support_to_scalar(network.predict(fresh)[1], shape.value_support_size)
-    rewards = support_to_scalar(network.reward(states[:, 1:]), shape.reward_support_size)
+    rewards = support_to_scalar(reward_logits, shape.reward_support_size)
     reconstructed = network.reconstruction(states)
     fresh_reconstructed = network.reconstruction(fresh)
     generator = torch.Generator().manual_seed(seed)

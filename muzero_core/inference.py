@@ -95,7 +95,8 @@ def support_to_scalar(logits: np.ndarray, size: int) -> np.ndarray:
             total += e
             expectation += e * (j - size)
         y = expectation / total
-        a = (np.sqrt(1 + 4 * EPS * (abs(y) + 1 + EPS)) - 1) / (2 * EPS)
+        c = abs(y) + 1 + EPS  # h^-1 as in support.py, without the cancelling subtraction
+        a = 2 * c / (np.sqrt(1 + 4 * EPS * c) + 1)
         out[r] = np.sign(y) * (a * a - 1)
     return out
 
@@ -153,9 +154,8 @@ def recurrent_inference(w: InferenceWeights, states: np.ndarray, actions: np.nda
     last = len(w.dynamics_w) - 1
     for layer in range(1, len(w.dynamics_w)):
         h = _dense(h, w.dynamics_w[layer], w.dynamics_b[layer], layer < last)
-    next_states = h
+    rewards = support_to_scalar(mlp_forward(h, w.reward_w, w.reward_b), w.reward_support_size)
+    next_states = h  # scaled in place: the reward head read the unscaled state
     _scale_states(next_states)
-    rewards = support_to_scalar(mlp_forward(next_states, w.reward_w, w.reward_b),
-                                w.reward_support_size)
     priors, values = _predict(w, next_states)
     return next_states, rewards, priors, values

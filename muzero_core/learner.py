@@ -17,11 +17,29 @@ from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.replay_buffer import Batch
 
 
+def resolve_device(name: str) -> torch.device:
+    """The torch device for the `device` config key; a clear error when CUDA is asked for and
+    absent, rather than a failure deep inside the first step."""
+    if name == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    device = torch.device(name)
+    if device.type == "cuda":
+        if not torch.cuda.is_available():
+            raise ValueError(f"config key 'device': {name} asked for, but torch sees no CUDA device "
+                             f"(torch {torch.__version__}, built for CUDA {torch.version.cuda}); use "
+                             "device=cpu or device=auto")
+        if device.index is not None and device.index >= torch.cuda.device_count():
+            raise ValueError(f"config key 'device': {name} asked for, but only "
+                             f"{torch.cuda.device_count()} CUDA device(s) exist")
+    return device
+
+
 class Learner:
     def __init__(self, config: MuZeroConfig, shape: NetworkShape, seed: int) -> None:
         torch.manual_seed(seed)
         self.config = config
-        self.network = MuZeroNetwork(shape)
+        self.device = resolve_device(config.device)
+        self.network = MuZeroNetwork(shape).to(self.device)
         self.optimizer = torch.optim.Adam(self.network.parameters(), lr=config.lr_init,
                                           weight_decay=config.weight_decay)
         self.weights = LossWeights(config.value_loss_weight, config.reconstruction_weight,
@@ -37,11 +55,17 @@ class Learner:
         """Steps of the full loss: the x-axis of the reward curve."""
         return max(0, self.step - self.config.pretrain_steps)
 
+    @property
+    def learning_rate(self) -> float:
+        """The rate of the next step."""
+        return self.config.learning_rate(self.step)
+
     def train_step(self, batch: Batch) -> tuple[dict[str, float], np.ndarray | None]:
         """One update; returns the loss terms and the new priorities of the sampled positions."""
         for group in self.optimizer.param_groups:
-            group["lr"] = self.config.learning_rate(self.step)
-        out = compute_loss(self.network, batch_to_tensors(batch), self.weights, self.pretraining)
+            group["lr"] = self.learning_rate
+        out = compute_loss(self.network, batch_to_tensors(batch, self.device), self.weights,
+                           self.pretraining)
         if not torch.isfinite(out.total):
             raise FloatingPointError(f"loss is {float(out.total)} at step {self.step}")
         self.optimizer.zero_grad(set_to_none=True)
@@ -58,6 +82,7 @@ class Learner:
                 "step": self.step}
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Loads a checkpoint made on any device onto this learner's."""
         self.network.load_state_dict(state["model"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.step = int(state["step"])

@@ -4,9 +4,11 @@ Unrolled K steps from s^0_t = h(o_t) with s^k_t = g(s^{k-1}_t, a_{t+k-1}):
 - l^r, l^v, l^p: cross-entropy against the two-hot reward and value targets and the search policy;
 - l^g (reconstruction): MSE between h^-1(s^k_t) and o_{t+k}, k = 0..K (s^k, not s^{k-1});
 - l^c (consistency): MSE between s^k_t and stop_gradient(h(o_{t+k})), k = 1..K.
-Every term is masked where o_{t+k} does not exist (past the end of the episode); the policy also
-where no search ran (at o_T). As in MuZero, the gradient into each dynamics step is halved and
-the gradient of every term at k >= 1 is divided by K. L2 is the optimiser's weight decay.
+Past the end of the episode l^g and l^c are masked (there is no o_{t+k}); l^r and l^v are trained
+towards 0 after a termination (an absorbing state) and masked after a truncation; l^p is masked
+wherever no search ran. As in MuZero, the gradient through each state that g produced is halved
+before g reads it again (s^0 = h(o_t) is not scaled), and the gradient of every term at k >= 1 is
+divided by K. L2 is the optimiser's weight decay.
 
 During pretraining only w_g l^g + w_c l^c is used."""
 
@@ -43,38 +45,44 @@ def scale_gradient(x: torch.Tensor, scale: float | torch.Tensor) -> torch.Tensor
     return x * scale + x.detach() * (1 - scale)
 
 
-def batch_to_tensors(batch: Batch) -> dict[str, torch.Tensor]:
-    return {name: torch.from_numpy(np.ascontiguousarray(value))
-            for name, value in batch._asdict().items() if name != "position_ids"}
+HOST_ONLY = ("position_ids", "target_steps")  # bookkeeping the loss does not read
 
 
-def unroll(network: MuZeroNetwork, observations: torch.Tensor, actions: torch.Tensor) -> torch.Tensor:
-    """States s^0..s^K: [B, K+1, S]."""
+def batch_to_tensors(batch: Batch, device: torch.device | str = "cpu") -> dict[str, torch.Tensor]:
+    return {name: torch.from_numpy(np.ascontiguousarray(value)).to(device, non_blocking=True)
+            for name, value in batch._asdict().items() if name not in HOST_ONLY}
+
+
+def unroll(network: MuZeroNetwork, observations: torch.Tensor,
+           actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+    """States s^0..s^K [B, K+1, S] and the reward logits of g's steps 1..K [B, K, 2n+1]."""
     state = network.represent(observations[:, 0])
-    states = [state]
+    states, rewards = [state], []
     for k in range(actions.shape[1]):
-        state = network.dynamics_step(scale_gradient(state, 0.5), actions[:, k])
+        state, reward = network.dynamics_step(state if k == 0 else scale_gradient(state, 0.5),
+                                              actions[:, k])
         states.append(state)
-    return torch.stack(states, dim=1)
+        rewards.append(reward)
+    return torch.stack(states, dim=1), torch.stack(rewards, dim=1)
 
 
 def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights: LossWeights,
                  pretraining: bool = False) -> LossOutput:
     obs, mask, policy_mask = batch["observations"], batch["mask"], batch["policy_mask"]
+    target_mask = batch["target_mask"]
     steps = obs.shape[1]  # K + 1
-    states = unroll(network, obs, batch["actions"])
+    states, reward_logits = unroll(network, obs, batch["actions"])
     shape = network.shape
     per_step: dict[str, torch.Tensor] = {}  # each [B, K+1], already masked
 
     if not pretraining:
         policy_logits, value_logits = network.predict(states)
         value_target = scalar_to_support(batch["target_values"], shape.value_support_size)
-        per_step["value"] = -(value_target * F.log_softmax(value_logits, -1)).sum(-1) * mask
+        per_step["value"] = -(value_target * F.log_softmax(value_logits, -1)).sum(-1) * target_mask
         per_step["policy"] = -(batch["target_policies"] * F.log_softmax(policy_logits, -1)).sum(-1) \
             * policy_mask
-        reward_logits = network.reward(states[:, 1:])
         reward_target = scalar_to_support(batch["target_rewards"][:, 1:], shape.reward_support_size)
-        reward = -(reward_target * F.log_softmax(reward_logits, -1)).sum(-1) * mask[:, 1:]
+        reward = -(reward_target * F.log_softmax(reward_logits, -1)).sum(-1) * target_mask[:, 1:]
         per_step["reward"] = F.pad(reward, (1, 0))
     if weights.reconstruction > 0:
         reconstructed = network.reconstruction(states)
@@ -85,16 +93,18 @@ def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights
         consistency = ((states[:, 1:] - targets) ** 2).mean(-1) * mask[:, 1:]
         per_step["consistency"] = F.pad(consistency, (1, 0))
 
-    step_scale = torch.full((steps,), 1.0 / max(steps - 1, 1))
+    step_scale = torch.full((steps,), 1.0 / max(steps - 1, 1), device=obs.device)
     step_scale[0] = 1.0
     factors = {"reward": 1.0, "value": weights.value, "policy": 1.0,
                "reconstruction": weights.reconstruction, "consistency": weights.consistency}
-    per_sample = torch.zeros(obs.shape[0])
-    terms: dict[str, float] = {}
+    per_sample = torch.zeros(obs.shape[0], device=obs.device)
+    reported: dict[str, torch.Tensor] = {}
     for name, values in per_step.items():
         # reported without importance weights, which swing with each batch's rarest sample
-        terms[name] = float(values.sum(1).mean().detach())
+        reported[name] = values.sum(1).mean().detach()
         per_sample = per_sample + factors[name] * scale_gradient(values, step_scale).sum(1)
+    # one host copy for all terms: each float() of a device tensor would synchronise on its own
+    terms = dict(zip(reported, torch.stack(list(reported.values())).cpu().tolist()))
     terms["total"] = sum(factors[name] * terms[name] for name in per_step)
     total = (batch["weights"] * per_sample).mean()
 
@@ -102,5 +112,5 @@ def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights
     if not pretraining:
         with torch.no_grad():
             v0 = support_to_scalar(value_logits[:, 0], shape.value_support_size)
-            priorities = (v0 - batch["target_values"][:, 0]).abs().numpy()
+            priorities = (v0 - batch["target_values"][:, 0]).abs().cpu().numpy()
     return LossOutput(total, terms, priorities)

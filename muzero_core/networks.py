@@ -1,7 +1,8 @@
 """The four learned functions of MuZero plus the paper's reconstruction function, as MLPs:
 h (representation), g (dynamics), f (prediction), h^-1 (reconstruction).
 
-States are min-max scaled to [0, 1] after h and after g, as in the reference. This module is the
+States are min-max scaled to [0, 1] after h and after g, as in the reference (g's reward head reads
+the state before that scaling, as there too). This module is the
 training (autograd) path; `inference.py` runs the same weights in compiled code for the search."""
 
 from __future__ import annotations
@@ -61,10 +62,13 @@ class MuZeroNetwork(nn.Module):
     def represent(self, observation: torch.Tensor) -> torch.Tensor:
         return scale_state(self.representation(observation))
 
-    def dynamics_step(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
-        """g's state part; the reward logits come from `self.reward` on the returned state."""
+    def dynamics_step(self, state: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        """g: (next state, min-max scaled; reward logits). As in the reference, the reward head
+        reads the state before scaling: scaling drops its offset and spread, which the reward
+        may depend on."""
         one_hot = torch.nn.functional.one_hot(action.long(), self.shape.action_count).to(state.dtype)
-        return scale_state(self.dynamics(torch.cat([state, one_hot], dim=-1)))
+        raw = self.dynamics(torch.cat([state, one_hot], dim=-1))
+        return scale_state(raw), self.reward(raw)
 
     def predict(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """f: (policy logits, value logits)."""

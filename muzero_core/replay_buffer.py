@@ -6,11 +6,19 @@ T steps), so a batch is a handful of fancy-indexing operations. Eviction is firs
 every row has an id that never changes, which is what priority and target updates refer to.
 
 Sampling is by position: P(i) = p_i^alpha / sum_j p_j^alpha over every position that has an
-action, with importance weights (N P(i))^-beta normalised by the batch maximum."""
+action, with importance weights (N P(i))^-beta normalised by the batch maximum.
+
+Past the end of a game, a window's observations are masked (there are none); its reward and value
+targets are trained as 0 after a termination (MuZero's absorbing state: nothing follows it) and
+masked after a truncation (the time limit says nothing about what would have come next).
+
+Reanalysis picks the game whose refresh lowers the age of sampled targets most: its targets' age
+times the games it will still live before first-in first-out eviction (see `pick_for_reanalysis`)."""
 
 from __future__ import annotations
 
 from collections import OrderedDict
+from collections.abc import Collection
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -31,6 +39,9 @@ class Batch(NamedTuple):
     policy_mask: np.ndarray  # [B, K+1]: 1 where a search policy exists (t+k < T)
     weights: np.ndarray  # [B]: importance weights
     position_ids: np.ndarray  # [B]: ids for `update_priorities`
+    target_mask: np.ndarray  # [B, K+1]: 1 where reward and value targets are trained: t+k <= T,
+    # or anywhere in a terminated game (0 past its end)
+    target_steps: np.ndarray  # [B] int64: training step of the weights that made each sample's targets
 
 
 @dataclass
@@ -79,10 +90,12 @@ class ReplayBuffer:
         self.value_target = np.zeros(capacity, np.float32)
         self.priority = np.zeros(capacity, np.float64)  # p^alpha; 0 on final rows
         self.final_row = np.zeros(capacity, np.int64)  # row id of the game's o_T
+        self.terminated = np.zeros(capacity, bool)  # the row's game ended by termination
+        self.target_step = np.zeros(capacity, np.int64)  # training step its targets come from
 
     def _arrays(self) -> list[np.ndarray]:
         return [self.obs, self.action, self.reward, self.policy, self.root_value,
-                self.value_target, self.priority, self.final_row]
+                self.value_target, self.priority, self.final_row, self.terminated, self.target_step]
 
     def _make_room(self, rows: int) -> None:
         capacity = len(self.action)
@@ -129,6 +142,8 @@ class ReplayBuffer:
         self.priority[s][:t_len] = (np.asarray(raw, np.float64) + PRIORITY_EPS) ** self.alpha
         self.priority[s][t_len] = 0.0
         self.final_row[s] = first_id + t_len
+        self.terminated[s] = game.terminated
+        self.target_step[s] = game.training_step
         self.tail_id += rows
         self.num_positions += t_len
         self.next_game_id = game_id + 1
@@ -211,13 +226,14 @@ class ReplayBuffer:
         actions = self.action[np.minimum(index[:, :k], final - 1)]
         target_rewards = np.zeros((len(rows), k + 1), np.float32)
         target_rewards[:, 1:] = self.reward[clipped[:, :k]] * mask[:, 1:]
-        target_values = self.value_target[clipped] * mask
+        target_values = self.value_target[clipped] * mask  # z_T = 0 for a terminated game
         target_policies = np.where(policy_mask[..., None], self.policy[clipped],
                                    np.float32(1.0 / self.action_count))
+        target_mask = mask | self.terminated[rows][:, None]
         return Batch(observations.astype(np.float32), actions, target_rewards,
                      target_values.astype(np.float32), target_policies.astype(np.float32),
                      mask.astype(np.float32), policy_mask.astype(np.float32), weights,
-                     rows + self.base_id)
+                     rows + self.base_id, target_mask.astype(np.float32), self.target_step[rows].copy())
 
     def update_priorities(self, position_ids: np.ndarray, raw_priorities: np.ndarray) -> None:
         """Set |error| priorities for rows still stored; evicted rows are skipped."""
@@ -237,20 +253,37 @@ class ReplayBuffer:
         return keep & (rows != self.final_row[rows] - self.base_id)
 
     # reanalysis ---------------------------------------------------------------------------
-    def stalest_game(self) -> tuple[int, np.ndarray] | None:
-        """The game whose targets come from the oldest weights, with its observations."""
+    def pick_for_reanalysis(self, training_step: int, exclude: Collection[int] = ()
+                            ) -> tuple[int, np.ndarray] | None:
+        """The game (and its observations) worth refreshing most with weights of `training_step`.
+
+        Refreshing a game brings its targets' age (training_step - its stamp) to 0, and the gain
+        lasts until the game is evicted: first in, first out, so the i-th oldest of N games has
+        i more insertions to live. The gain per position searched is age x remaining life; the
+        game with the largest one is picked (None when no game's targets are older than the
+        weights). Always picking the oldest stamp instead would pick the game evicted next: its
+        fresh targets would never be sampled. `exclude`: games already being reanalysed."""
         if not self.games:
             return None
-        game_id = min(self.games, key=lambda g: self.games[g].training_step)
+        ids = np.fromiter(self.games.keys(), np.int64, len(self.games))
+        stamps = np.fromiter((e.training_step for e in self.games.values()), np.int64, len(ids))
+        gain = (training_step - stamps) * np.arange(1, len(ids) + 1)
+        if exclude:
+            gain[np.isin(ids, np.fromiter(exclude, np.int64, len(exclude)))] = 0
+        best = int(np.argmax(gain))
+        if gain[best] <= 0:
+            return None
+        game_id = int(ids[best])
         entry = self.games[game_id]
         start = entry.first_id - self.base_id
         return game_id, self.obs[start:start + entry.length + 1].copy()
 
     def update_targets(self, game_id: int, policies: np.ndarray, root_values: np.ndarray,
                        bootstrap_value: float, training_step: int) -> bool:
-        """Fresh search policies and values for a stored game; False if it was evicted."""
+        """Fresh search policies and values for a stored game; False if it was evicted, or if its
+        stored targets come from newer weights than these (two reanalysers raced: the newer wins)."""
         entry = self.games.get(game_id)
-        if entry is None:
+        if entry is None or training_step < entry.training_step:
             return False
         t_len = entry.length
         if policies.shape != (t_len, self.action_count) or root_values.shape != (t_len,):
@@ -266,6 +299,7 @@ class ReplayBuffer:
         self.value_target[start:start + t_len + 1] = n_step_targets(
             rewards, root_values, bootstrap_value, self.td_steps, self.discount)
         entry.training_step = training_step
+        self.target_step[start:start + t_len + 1] = training_step
         return True
 
     # persistence --------------------------------------------------------------------------
@@ -296,4 +330,8 @@ class ReplayBuffer:
         for (gid, first, length, terminated, step), boot in zip(state["meta"], state["bootstrap"]):
             self.games[int(gid)] = GameEntry(int(first), int(length), bool(terminated),
                                              float(boot), int(step))
+            # per-row copies of per-game facts: rebuilt, not stored (older checkpoints lack them)
+            rows_of_game = slice(int(first) - head, int(first) - head + int(length) + 1)
+            self.terminated[rows_of_game] = bool(terminated)
+            self.target_step[rows_of_game] = int(step)
         self._cumsum = None

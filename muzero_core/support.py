@@ -12,7 +12,9 @@ __all__ = ["EPS", "transform", "scalar_to_support", "support_to_scalar"]
 
 def scalar_to_support(x: torch.Tensor, size: int) -> torch.Tensor:
     """Two-hot targets [..., 2 size + 1] whose expectation is h(x), clipped to the support."""
-    y = (torch.sign(x) * (torch.sqrt(x.abs() + 1) - 1) + EPS * x).clamp(-size, size)
+    # sqrt(|x|+1) - 1 written as |x| / (sqrt(|x|+1) + 1): the same number without float32's
+    # cancellation for small |x|
+    y = (torch.sign(x) * x.abs() / (torch.sqrt(x.abs() + 1) + 1) + EPS * x).clamp(-size, size)
     low = y.floor()
     upper = (y - low).unsqueeze(-1)
     index = (low + size).long().unsqueeze(-1)
@@ -27,4 +29,11 @@ def support_to_scalar(logits: torch.Tensor, size: int) -> torch.Tensor:
     """Expectation of softmax(logits) over the bins, mapped back through h^-1."""
     bins = torch.arange(-size, size + 1, dtype=logits.dtype, device=logits.device)
     y = (torch.softmax(logits, dim=-1) * bins).sum(-1)
-    return torch.sign(y) * (((torch.sqrt(1 + 4 * EPS * (y.abs() + 1 + EPS)) - 1) / (2 * EPS)) ** 2 - 1)
+    return torch.sign(y) * (_inverse_root(y.abs()) ** 2 - 1)
+
+
+def _inverse_root(y: torch.Tensor) -> torch.Tensor:
+    """(sqrt(1 + 4 eps (y + 1 + eps)) - 1) / (2 eps), written without the subtraction: in float32
+    that cancels to ~1e-4 relative error near y = 0 (rewards of CartPole), here it is ~1e-7."""
+    c = y + 1 + EPS
+    return 2 * c / (torch.sqrt(1 + 4 * EPS * c) + 1)

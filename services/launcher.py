@@ -70,12 +70,13 @@ class LocalStack:
     """Starts replay, learner, evaluator, reanalyze and N actors; `stop()` ends them all."""
 
     def __init__(self, preset: str, actors: int, out: Path, redis_url: str, redis_prefix: str,
-                 overrides: list[str], env: dict[str, str] | None = None, reanalyze: bool = True) -> None:
+                 overrides: list[str], env: dict[str, str] | None = None) -> None:
         self.preset, self.actors, self.out = preset, actors, out
         self.overrides = overrides
         self.redis_url, self.redis_prefix = redis_url, redis_prefix
         self.env = {**os.environ, **(env or {})}
-        self.with_reanalyze = reanalyze
+        # with reanalyze=false replay hands out nothing: no process to start for it
+        self.with_reanalyze = load_config(preset, overrides).reanalyze
         self.launched: list[Launched] = []
         self.ports = {"replay": free_port(), "learner": free_port(), "evaluator": free_port()}
 

@@ -134,16 +134,17 @@ class LearnerService:
         self.version = max(self.version, int(state["version"]))
         log.info("resumed from checkpoint: step %d, weights version %d", self.learner.step, self.version)
 
-    def _write_metrics(self, terms: dict[str, float]) -> None:
+    def _write_metrics(self, terms: dict[str, float], target_age: float) -> None:
         path = self.settings.out_dir / "learner_metrics.csv"
         new = not path.exists()
         with open(path, "a", newline="") as f:
             writer = csv.writer(f)
             if new:
-                writer.writerow(["step", "training_step", "wall_s", "version", *LOSS_TERMS])
+                writer.writerow(["step", "training_step", "wall_s", "version", *LOSS_TERMS,
+                                 "target_age"])
             writer.writerow([self.learner.step, self.learner.training_step,
                              round(time.time() - self.started, 3), self.version,
-                             *[terms.get(t, "") for t in LOSS_TERMS]])
+                             *[terms.get(t, "") for t in LOSS_TERMS], round(target_age, 1)])
 
     def checkpoint(self) -> None:
         state = {"learner": self.learner.state_dict(), "version": self.version}
@@ -206,11 +207,13 @@ class LearnerService:
         stop = self.runtime.stop_event
         backoff = Backoff(0.1, 2.0)
         window_start, window_steps = time.perf_counter(), 0
-        log.info("learner at step %d of %d (%d pretraining)", self.learner.step, total, c.pretrain_steps)
+        log.info("learner at step %d of %d (%d pretraining) on %s", self.learner.step, total,
+                 c.pretrain_steps, self.learner.device)
         while not stop.is_set() and self.learner.step < total:
             batch = self._next_batch(backoff)
             if batch is None:
                 continue
+            target_age = float(self.learner.training_step - batch.target_steps.mean())
             terms, priorities = self.learner.train_step(batch)
             if priorities is not None:
                 self.priorities.put(pb.UpdatePrioritiesRequest(
@@ -220,12 +223,13 @@ class LearnerService:
             self.metrics.steps.inc()
             self.metrics.training_step.set(self.learner.training_step)
             self.metrics.learning_rate.set(c.learning_rate(step - 1))
+            self.metrics.target_age.set(target_age)
             for term in LOSS_TERMS:
                 if term in terms:
                     self.metrics.loss.labels(term=term).set(terms[term])
             window_steps += 1
             if step % METRICS_EVERY == 0:
-                self._write_metrics(terms)
+                self._write_metrics(terms, target_age)
             now = time.perf_counter()
             if now - window_start >= 2.0:
                 self.metrics.steps_per_s.set(window_steps / (now - window_start))

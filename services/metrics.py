@@ -34,6 +34,17 @@ class ReplayMetrics:
                                      registry=registry)
         self.reanalysed = Counter("muzero_replay_targets_updated_total",
                                   "Games whose targets reanalysis refreshed", registry=registry)
+        self.stale_targets = Counter("muzero_replay_stale_targets_total",
+                                     "Reanalysis results refused: the stored targets were newer",
+                                     registry=registry)
+        self.positions_reanalysed = Counter("muzero_replay_positions_reanalysed_total",
+                                            "Positions handed out for reanalysis", registry=registry)
+        self.reanalysis_share = Gauge("muzero_replay_reanalysis_share_ratio",
+                                      "Share of searched positions that were reanalysis, since start",
+                                      registry=registry)
+        self.sampled_target_step = Gauge("muzero_replay_sampled_target_training_step",
+                                         "Mean training step of the targets in the newest batch",
+                                         registry=registry)
         self.redis_up = Gauge("muzero_replay_redis_up", "1 when the last Redis call succeeded",
                               registry=registry)
 
@@ -53,6 +64,9 @@ class LearnerMetrics:
                                    registry=registry)
         self.checkpoints = Counter("muzero_learner_checkpoints_total", "Checkpoints written",
                                    registry=registry)
+        self.target_age = Gauge("muzero_learner_target_age_steps",
+                                "Mean age of the newest batch's targets, in training steps",
+                                registry=registry)
         self.waiting = Counter("muzero_learner_batch_waits_total",
                                "Times no batch was ready (rate limiter or replay away)", registry=registry)
 
@@ -88,6 +102,11 @@ class ReanalyzeMetrics:
                                  registry=registry)
         self.simulations_per_s = Gauge("muzero_reanalyze_mcts_simulations_per_second",
                                        "Search simulations per second", registry=registry)
+        self.idle = Counter("muzero_reanalyze_idle_total",
+                            "Times replay had no game to hand out (budget spent, or reanalysis off)",
+                            registry=registry)
+        self.stale = Counter("muzero_reanalyze_stale_results_total",
+                             "Results replay refused: newer targets were stored meanwhile", registry=registry)
         self.version = Gauge("muzero_reanalyze_weights_version", "Weights version in use",
                              registry=registry)
 

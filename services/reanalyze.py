@@ -1,5 +1,9 @@
-"""The reanalyze service: takes the stored game whose targets are stalest, recomputes its MCTS
-policy and value targets with the newest weights and writes them back through replay."""
+"""The reanalyze service: asks replay for the stored game most worth refreshing, recomputes its
+MCTS policy and value targets with the newest weights and writes them back through replay.
+
+Replay decides how much: it hands out games only while reanalysis stays within the config's
+share of the search (`reanalyze_fraction`), and none with reanalyze=false; this loop waits when
+it is told no."""
 
 from __future__ import annotations
 
@@ -18,6 +22,8 @@ from services.wire import muzero_pb2 as pb
 from services.wire.codec import WireError, decode_array, encode_array
 
 log = logging.getLogger("muzero.reanalyze")
+
+IDLE_WAIT_S = 0.2  # replay's budget frees up as actors insert games: ask again soon
 
 
 class ReanalyzeService:
@@ -47,12 +53,21 @@ class ReanalyzeService:
         if self.weights.wait_first() is None:
             return
         backoff = Backoff(0.2, 5.0)
+        told_off = False
         while not self.stop.is_set():
             snapshot = self.weights.snapshot
             self.metrics.version.set(snapshot.version)
-            picked = self._call("GetGameForReanalysis", pb.ReanalysisRequest(fingerprint=self.fingerprint))
-            if picked is None or not picked.found:
+            picked = self._call("GetGameForReanalysis", pb.ReanalysisRequest(
+                fingerprint=self.fingerprint, training_step=snapshot.training_step))
+            if picked is None:
                 backoff.wait(self.stop)
+                continue
+            if not picked.found:
+                if not picked.enabled and not told_off:
+                    log.info("replay says: %s; idle", picked.reason)
+                    told_off = True
+                self.metrics.idle.inc()
+                self.stop.wait(IDLE_WAIT_S if picked.enabled else 10.0)
                 continue
             try:
                 obs = decode_array(picked.observations, "observations", "float32",
@@ -71,8 +86,8 @@ class ReanalyzeService:
                 backoff.wait(self.stop)
                 continue
             backoff.reset()
+            if done.stale:
+                self.metrics.stale.inc()
             self.metrics.games.inc()
             self.metrics.positions.inc(len(values))
             self.metrics.simulations_per_s.set(len(values) * params.num_simulations / max(elapsed, 1e-9))
-            if picked.training_step >= snapshot.training_step:
-                self.stop.wait(0.5)  # every game is as fresh as the weights: nothing to gain yet

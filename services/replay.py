@@ -2,8 +2,10 @@
 
 Redis holds every game and its priorities; this process keeps the sampling index (muzero_core's
 ReplayBuffer) in memory, rebuilt from Redis when it starts, builds batches for the learner and
-serves stale games to reanalysis. A game is acknowledged to an actor only once Redis has it.
-The rate limiter holds back whichever side runs ahead."""
+hands games to reanalysis. A game is acknowledged to an actor only once Redis has it.
+The rate limiter holds back whichever side runs ahead; the reanalysis budget keeps reanalysis at
+the config's share of the search (counted in positions, so it holds for any number of reanalysers
+on any hardware), and none at all with reanalyze=false."""
 
 from __future__ import annotations
 
@@ -16,9 +18,10 @@ import numpy as np
 
 from muzero_core.game import initial_priorities
 from muzero_core.rate_limiter import RateLimiter
+from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
 from services.metrics import ReplayMetrics
-from services.replay_store import RedisReplayStore, StoreUnavailable
+from services.replay_store import TARGETS_STALE, TARGETS_UPDATED, RedisReplayStore, StoreUnavailable
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_array, decode_game, encode_array, encode_batch
@@ -28,6 +31,7 @@ log = logging.getLogger("muzero.replay")
 
 MAX_BATCH = 4096
 MAX_WAIT_S = 30.0
+CLAIM_S = 60.0  # a game handed to a reanalyser is not handed to another for this long
 
 
 class ReplayServicer(pb_grpc.ReplayServicer):
@@ -48,6 +52,9 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.changed = threading.Condition(self.lock)
         self.rng = np.random.default_rng(config.seed + 4242)
         self.games_added_total = 0
+        self.reanalysis = ReanalysisBudget.from_config(config)  # counted from this process's start
+        self.claims: dict[int, float] = {}  # game id -> monotonic time its claim ends
+        self.newest_step = 0  # the newest training step seen on a game or a reanalyser
 
     def _empty_index(self) -> ReplayBuffer:
         c = self.config  # the store decides eviction; the index follows it
@@ -135,6 +142,8 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                     continue
                 self.buffer.add_game(game, game_id=result.game_id)
                 self.limiter.inserted += game.length
+                self.reanalysis.played += game.length
+                self.newest_step = max(self.newest_step, game.training_step)
                 self.metrics.positions_added.inc(game.length)
                 stored += 1
             self.metrics.games_added.inc(stored)
@@ -165,6 +174,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             started = time.perf_counter()
             batch = self.buffer.sample_batch(size, self.rng)
             self.limiter.sampled += 1
+            self.metrics.sampled_target_step.set(float(batch.target_steps.mean()))
             self.metrics.batch_build.observe(time.perf_counter() - started)
             self.metrics.batches.inc()
             self._refresh_gauges()
@@ -195,13 +205,25 @@ class ReplayServicer(pb_grpc.ReplayServicer):
     def GetGameForReanalysis(self, request, context):
         self._check(request, context)
         with self.lock:
-            picked = self.buffer.stalest_game()
+            reason = self.reanalysis.block_reason()
+            if reason is not None:
+                return pb.ReanalysisGame(found=False, reason=reason, enabled=self.reanalysis.enabled)
+            self.newest_step = max(self.newest_step, request.training_step)
+            now = time.monotonic()
+            self.claims = {g: end for g, end in self.claims.items() if end > now and g in self.buffer.games}
+            picked = self.buffer.pick_for_reanalysis(request.training_step, exclude=self.claims.keys())
             if picked is None:
-                return pb.ReanalysisGame(found=False)
+                return pb.ReanalysisGame(found=False, enabled=True, reason=(
+                    f"no stored game has targets older than training step {request.training_step}"))
             game_id, observations = picked
+            self.claims[game_id] = now + CLAIM_S
+            # counted when handed out, so that several reanalysers share one budget
+            self.reanalysis.reanalysed += len(observations) - 1
+            self.metrics.positions_reanalysed.inc(len(observations) - 1)
+            self.metrics.reanalysis_share.set(self.reanalysis.share())
             step = self.buffer.games[game_id].training_step
         return pb.ReanalysisGame(found=True, game_id=game_id, observations=encode_array(observations),
-                                 training_step=step)
+                                 training_step=step, enabled=True)
 
     def UpdateTargets(self, request, context):
         self._check(request, context)
@@ -219,16 +241,19 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         if not np.isfinite(request.bootstrap_value):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, "bootstrap_value: not finite")
         with self.lock:
+            self.claims.pop(request.game_id, None)
             try:
-                kept = self.store.update_targets(request.game_id, policies, values, bootstrap,
-                                                 request.training_step)
+                outcome = self.store.update_targets(request.game_id, policies, values, bootstrap,
+                                                    request.training_step)
             except StoreUnavailable as exc:
                 self._unavailable(context, exc)
+            kept = outcome == TARGETS_UPDATED and self.buffer.update_targets(
+                request.game_id, policies, values, bootstrap, request.training_step)
             if kept:
-                kept = self.buffer.update_targets(request.game_id, policies, values, bootstrap,
-                                                  request.training_step)
                 self.metrics.reanalysed.inc()
-        return pb.UpdateTargetsResponse(updated=kept)
+            elif outcome == TARGETS_STALE:
+                self.metrics.stale_targets.inc()
+        return pb.UpdateTargetsResponse(updated=kept, stale=outcome == TARGETS_STALE)
 
     def GetStats(self, request, context):
         with self.lock:

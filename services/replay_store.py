@@ -52,12 +52,19 @@ end
 return result
 """
 
+# 0: evicted, 1: written, 2: refused, the stored targets come from newer weights (checked here,
+# in the same atomic step as the write, so two reanalysers racing cannot undo each other)
 UPDATE_TARGETS = """
-if redis.call('EXISTS', KEYS[1]) == 0 then return 0 end
+local stored = redis.call('HGET', KEYS[1], 'training_step')
+if not stored then return 0 end
+if tonumber(stored) > tonumber(ARGV[4]) then return 2 end
 redis.call('HSET', KEYS[1], 'policies', ARGV[1], 'root_values', ARGV[2], 'bootstrap_value', ARGV[3],
            'training_step', ARGV[4])
 return 1
 """
+
+TARGETS_UPDATED, TARGETS_EVICTED, TARGETS_STALE = "updated", "evicted", "stale"
+_TARGET_OUTCOMES = {0: TARGETS_EVICTED, 1: TARGETS_UPDATED, 2: TARGETS_STALE}
 
 
 class StoreUnavailable(ConnectionError):
@@ -174,11 +181,12 @@ class RedisReplayStore:
         self._call(pipe.execute)
 
     def update_targets(self, game_id: int, policies: np.ndarray, root_values: np.ndarray,
-                       bootstrap_value: float, training_step: int) -> bool:
-        """Fresh targets for a stored game; False if it was evicted (nothing is recreated)."""
+                       bootstrap_value: float, training_step: int) -> str:
+        """Fresh targets for a stored game: TARGETS_UPDATED, or TARGETS_EVICTED (nothing is
+        recreated), or TARGETS_STALE (the stored ones come from newer weights and stay)."""
         done = self._call(self._update_targets, [self._key("game", game_id)],
                           [_f32(policies), _f32(root_values), repr(float(bootstrap_value)), training_step])
-        return bool(done)
+        return _TARGET_OUTCOMES[int(done)]
 
     def counters(self) -> dict[str, int]:
         raw = self._call(self.client.hgetall, self._key("counters"))

@@ -11,7 +11,9 @@ from service_helpers import SERVING, TINY, free_port, health_status, metric, scr
 
 from services.launcher import LocalStack
 
-E2E = [*TINY[:-1], "training_steps=600", "reconstruction_weight=1", "consistency_weight=1"]
+REANALYZE_FRACTION = 0.1
+E2E = [*TINY[:-1], "training_steps=600", "reconstruction_weight=1", "consistency_weight=1",
+       f"reanalyze_fraction={REANALYZE_FRACTION}"]
 
 EXPECTED_METRICS = {
     "replay": ["muzero_replay_games", "muzero_replay_positions", "muzero_replay_samples_per_insert_ratio",
@@ -90,8 +92,14 @@ def test_every_service_in_its_own_process(redis_server, tmp_path) -> None:
         assert metric(actor, "muzero_actor_env_steps_total") > 0
         assert metric(actor, "muzero_actor_weights_version") >= 1
         reanalyze = scrape(stack.find("reanalyze").metrics_port)
-        assert metric(reanalyze, "muzero_reanalyze_games_total") > 0
         replay = scrape(stack.find("replay").metrics_port)
+        # reanalysis takes the config's share of the search, as in `muzero train`, not whatever
+        # its process's core allows (one game of at most 100 steps of slack)
+        reanalysed = metric(reanalyze, "muzero_reanalyze_positions_total")
+        played = metric(replay, "muzero_replay_positions_added_total")
+        assert metric(reanalyze, "muzero_reanalyze_games_total") > 0
+        allowed = REANALYZE_FRACTION / (1 - REANALYZE_FRACTION) * played
+        assert reanalysed <= allowed + 100, (reanalysed, played)
         assert metric(replay, "muzero_replay_games") > 0 and metric(replay, "muzero_replay_positions") > 0
     finally:
         started = time.monotonic()

@@ -27,8 +27,8 @@ def test_compiled_inference_matches_torch(hidden: tuple[int, ...]) -> None:
     with torch.no_grad():
         s = net.represent(torch.from_numpy(obs))
         p, v = net.predict(s)
-        s1 = net.dynamics_step(s, torch.from_numpy(actions))
-        r1 = support_to_scalar(net.reward(s1), shape.reward_support_size)
+        s1, reward_logits = net.dynamics_step(s, torch.from_numpy(actions))
+        r1 = support_to_scalar(reward_logits, shape.reward_support_size)
         p1, v1 = net.predict(s1)
     tol = {"rtol": 1e-4, "atol": 1e-4}
     np.testing.assert_allclose(states, s.numpy(), **tol)
@@ -46,3 +46,41 @@ def test_states_are_min_max_scaled(small_network) -> None:
     states = initial_inference(weights, obs)[0]
     np.testing.assert_allclose(states.min(1), 0.0, atol=1e-6)
     np.testing.assert_allclose(states.max(1), 1.0, atol=1e-5)
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_compiled_inference_matches_torch_at_trained_magnitudes(seed: int) -> None:
+    """Trained networks have larger weights than fresh ones: values across CartPole's whole
+    range (hundreds) and rewards far from 0. Both paths run in float32 (fastmath reorders the
+    sums), so they agree to rounding, amplified by the support decode: h^-1 roughly squares its
+    argument, doubling the relative error. 2e-5 of (1 + |x|) is ~300 float32 roundoffs, far
+    above what a 16-unit MLP and a 41-bin expectation accumulate (~3e-6 measured here), and below
+    any value gap a search would act on (a gap this small between two actions is a tie)."""
+    torch.manual_seed(seed)
+    shape = NetworkShape(observation_dim=4, action_count=2, state_dim=8, hidden=(16,),
+                         reward_support_size=5, value_support_size=20)
+    net = MuZeroNetwork(shape)
+    with torch.no_grad():
+        for name, p in net.named_parameters():
+            if "weight" in name:
+                p.mul_(2.5)
+        for head in (net.value, net.reward):
+            head[-1].weight.mul_(3.0)
+        # a value head that has learned CartPole's large returns leans to the upper bins
+        net.value[-1].bias.add_(0.3 * torch.arange(-20, 21, dtype=torch.float32))
+    weights = export_weights(net)
+    rng = np.random.default_rng(seed)
+    obs = (rng.standard_normal((256, 4)) * 2).astype(np.float32)
+    actions = rng.integers(0, 2, 256).astype(np.int32)
+    states, _, values = initial_inference(weights, obs)
+    _, rewards, _, next_values = recurrent_inference(weights, states, actions)
+    with torch.no_grad():
+        s = net.represent(torch.from_numpy(obs))
+        s1, reward_logits = net.dynamics_step(s, torch.from_numpy(actions))
+        expected = {"values": support_to_scalar(net.predict(s)[1], 20).numpy(),
+                    "next_values": support_to_scalar(net.predict(s1)[1], 20).numpy(),
+                    "rewards": support_to_scalar(reward_logits, 5).numpy()}
+    assert np.abs(expected["values"]).max() > 100  # the regime this test is about
+    for name, got in (("values", values), ("next_values", next_values), ("rewards", rewards)):
+        error = np.abs(got - expected[name]) / (1 + np.abs(expected[name]))
+        assert error.max() < 2e-5, (name, float(error.max()))

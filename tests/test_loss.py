@@ -1,5 +1,6 @@
 """The augmented loss: plain MuZero when w_g = w_c = 0, stop-gradient on the consistency
-target, masks past the episode end, reconstruction of o_{t+k} from s^k, and pretraining."""
+target, masks past the episode end (absorbing states after a termination), reconstruction of
+o_{t+k} from s^k, and pretraining."""
 
 from __future__ import annotations
 
@@ -19,7 +20,7 @@ from muzero_core.support import scalar_to_support
 K = 4
 
 
-def random_batch(seed: int = 0, size: int = 24) -> dict[str, torch.Tensor]:
+def random_batch(seed: int = 0, size: int = 24, terminated: bool = True) -> dict[str, torch.Tensor]:
     """Windows from short random games, so that many of them run past an episode's end."""
     rng = np.random.default_rng(seed)
     rb = ReplayBuffer(4, 2, max_games=50, unroll_steps=K, td_steps=3, discount=0.99, alpha=1.0,
@@ -30,7 +31,8 @@ def random_batch(seed: int = 0, size: int = 24) -> dict[str, torch.Tensor]:
             observations=rng.standard_normal((t + 1, 4)).astype(np.float32),
             actions=rng.integers(0, 2, t), rewards=rng.uniform(0, 2, t).astype(np.float32),
             policies=rng.dirichlet([1, 1], t).astype(np.float32),
-            root_values=rng.uniform(0, 10, t).astype(np.float32), terminated=True))
+            root_values=rng.uniform(0, 10, t).astype(np.float32), terminated=terminated,
+            bootstrap_value=0.0 if terminated else float(rng.uniform(0, 10))))
     return batch_to_tensors(rb.sample_batch(size, rng))
 
 
@@ -49,28 +51,31 @@ def cross_entropy(target: torch.Tensor, logits: torch.Tensor) -> torch.Tensor:
 
 
 def plain_muzero_loss(net: MuZeroNetwork, b: dict[str, torch.Tensor], value_weight: float):
-    """MuZero's loss written step by step, independently of the vectorised implementation."""
+    """MuZero's loss written step by step, independently of the vectorised implementation, as in
+    MuZero's pseudocode: the gradient is halved only through states g produced."""
     state = net.represent(b["observations"][:, 0])
     total = torch.zeros(b["observations"].shape[0])
     for k in range(K + 1):
         if k > 0:
             state_in = state * 1.0
-            state_in.register_hook(lambda g: g * 0.5)
-            state = net.dynamics_step(state_in, b["actions"][:, k - 1])
+            if k > 1:
+                state_in.register_hook(lambda g: g * 0.5)
+            state, reward_logits = net.dynamics_step(state_in, b["actions"][:, k - 1])
         policy, value = net.predict(state)
         term = value_weight * cross_entropy(scalar_to_support(b["target_values"][:, k], 20), value) \
-            * b["mask"][:, k]
+            * b["target_mask"][:, k]
         term = term + cross_entropy(b["target_policies"][:, k], policy) * b["policy_mask"][:, k]
         if k > 0:
             reward_target = scalar_to_support(b["target_rewards"][:, k], 5)
-            term = term + cross_entropy(reward_target, net.reward(state)) * b["mask"][:, k]
+            term = term + cross_entropy(reward_target, reward_logits) * b["target_mask"][:, k]
             term.register_hook(lambda g: g / K)
         total = total + term
     return (b["weights"] * total).mean()
 
 
-def test_zero_weights_give_exactly_muzero() -> None:
-    b = random_batch()
+@pytest.mark.parametrize("terminated", [True, False])
+def test_zero_weights_give_exactly_muzero(terminated: bool) -> None:
+    b = random_batch(terminated=terminated)
     net = network()
     out = compute_loss(net, b, LossWeights(0.75, 0.0, 0.0))
     out.total.backward()
@@ -102,7 +107,7 @@ def test_reconstruction_decodes_s_k_into_o_t_plus_k() -> None:
     net = network()
     out = compute_loss(net, b, LossWeights(1.0, 1.0, 0.0), pretraining=True)
     with torch.no_grad():
-        states = unroll(net, b["observations"], b["actions"])
+        states, _ = unroll(net, b["observations"], b["actions"])
         expected = 0.0
         for k in range(K + 1):  # h^-1(s^k) against o_{t+k}: not s^{k-1}
             err = ((net.reconstruction(states[:, k]) - b["observations"][:, k]) ** 2).mean(-1)
@@ -112,9 +117,10 @@ def test_reconstruction_decodes_s_k_into_o_t_plus_k() -> None:
 
 
 @pytest.mark.parametrize("pretraining", [False, True])
-def test_masks_zero_every_term_past_the_episode_end(pretraining: bool) -> None:
-    b = random_batch(seed=1)
+def test_masks_zero_every_term_past_a_truncation(pretraining: bool) -> None:
+    b = random_batch(seed=1, terminated=False)
     assert (b["mask"] == 0).any()
+    torch.testing.assert_close(b["target_mask"], b["mask"])
     weights = LossWeights(1.0, 1.0, 1.0)
     net = network()
     out = compute_loss(net, b, weights, pretraining)
@@ -175,3 +181,35 @@ def test_learner_pretraining_leaves_the_prediction_heads_untouched() -> None:
     terms, priorities = learner.train_step(rb.sample_batch(16, rng))
     assert {"reward", "value", "policy", "reconstruction", "consistency"} <= set(terms)
     assert priorities is not None and learner.training_step == 1
+
+
+def test_past_a_termination_reward_and_value_are_trained_to_zero() -> None:
+    """MuZero's absorbing state: after the last step of a terminated game the model must learn
+    that nothing follows (reward 0, value 0); observations and policies there stay masked."""
+    b = random_batch(seed=1, terminated=True)
+    past = b["mask"] == 0
+    assert past.any() and bool((b["target_mask"][past] == 1).all())
+    assert float(b["target_values"][past].abs().max()) == 0.0
+    assert float(b["target_rewards"][past].abs().max()) == 0.0
+    weights = LossWeights(1.0, 1.0, 1.0)
+    net = network()
+    out = compute_loss(net, b, weights)
+    # the observations past the end (zeros) and the uniform policies there are not trained
+    noisy = {k: v.clone() for k, v in b.items()}
+    noisy["observations"][past] = 100.0
+    noisy["target_policies"][b["policy_mask"] == 0] = torch.tensor([1.0, 0.0])
+    assert float(compute_loss(net, noisy, weights).total.detach()) == pytest.approx(
+        float(out.total.detach()), rel=1e-6)
+    # ...but the reward and value targets there are: other targets there change the loss
+    for name in ("target_values", "target_rewards"):
+        wrong = {k: v.clone() for k, v in b.items()}
+        wrong[name][past] = 50.0
+        assert abs(float(compute_loss(net, wrong, weights).total.detach())
+                   - float(out.total.detach())) > 1e-3, name
+
+
+def test_learning_rate_decay_starts_with_full_training() -> None:
+    config = load_config("cartpole", ["reconstruction_weight=1", "pretrain_steps=5000"])
+    assert config.learning_rate(5000) == pytest.approx(config.lr_init)  # first full-loss step
+    assert config.learning_rate(6000) == pytest.approx(config.lr_init * 0.9)
+    assert config.learning_rate(1000) == pytest.approx(config.lr_init * 0.9)  # pretraining's own

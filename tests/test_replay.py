@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 
 from muzero_core.game import GameRecord, n_step_targets
+from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
 
 
@@ -142,7 +143,6 @@ def test_reanalysed_targets_replace_values() -> None:
     z = n_step_targets(np.arange(1, 5, dtype=np.float32), np.full(4, 3.0), 2.0, 2, 0.5)
     np.testing.assert_allclose(batch.target_values[:, 0], z[:4])
     np.testing.assert_allclose(batch.target_policies[:, 0], 0.5)
-    assert rb.stalest_game()[0] == gid
 
 
 def test_state_round_trip() -> None:
@@ -156,3 +156,86 @@ def test_state_round_trip() -> None:
     a, b = rb.batch_at(ids), copy.batch_at(ids)
     for x, y in zip(a, b):
         np.testing.assert_array_equal(x, y)
+
+
+def sampled_target_age(reanalyse: bool, games: int = 2000, window: int = 100) -> float:
+    """Mean age (in 'training steps') of sampled targets: one game of 10 steps is played per
+    training step, and reanalysis gets the trainer's budget (a quarter of the search), choosing
+    through `pick_for_reanalysis` and counting through `ReanalysisBudget`."""
+    rb = buffer(max_games=window)
+    budget = ReanalysisBudget(enabled=reanalyse, fraction=0.25)
+    rng = np.random.default_rng(0)
+    ages = []
+    for step in range(games):
+        game = make_game(10, tag=float(step))
+        game.training_step = step
+        rb.add_game(game)
+        budget.played += game.length
+        while budget.allows() and (picked := rb.pick_for_reanalysis(step)) is not None:
+            game_id, observations = picked
+            t_len = len(observations) - 1
+            assert rb.update_targets(game_id, np.full((t_len, 2), 0.5, np.float32),
+                                     np.zeros(t_len, np.float32), 0.0, training_step=step)
+            budget.reanalysed += t_len
+        if step >= 3 * window:
+            ages.append(step - rb.sample_batch(64, rng).target_steps.mean())
+    assert budget.share() == pytest.approx(0.25 if reanalyse else 0.0, abs=0.01)
+    return float(np.mean(ages))
+
+
+def test_reanalysis_lowers_the_age_of_sampled_targets() -> None:
+    """Refreshing the game with the oldest targets refreshes the one evicted next (first in, first
+    out): its new targets are never sampled and the mean age stays at the window's half, as with
+    no reanalysis at all. Picking by age x remaining life lowers it by about a sixth."""
+    off = sampled_target_age(reanalyse=False)
+    on = sampled_target_age(reanalyse=True)
+    assert off == pytest.approx(50, rel=0.1)  # half the window
+    assert on < 0.9 * off, (on, off)
+
+
+def test_pick_for_reanalysis_skips_fresh_and_excluded_games() -> None:
+    rb = buffer(max_games=10)
+    ids = []
+    for step in range(3):
+        game = make_game(3, tag=float(step))
+        game.training_step = step
+        ids.append(rb.add_game(game))
+    assert rb.pick_for_reanalysis(0) is None  # nothing is older than step 0's weights
+    first = rb.pick_for_reanalysis(10)[0]
+    assert first in ids
+    second = rb.pick_for_reanalysis(10, exclude={first})[0]
+    assert second != first
+    assert rb.pick_for_reanalysis(10, exclude=set(ids)) is None
+
+
+def test_older_reanalysis_results_do_not_replace_newer_ones() -> None:
+    rb = buffer(td=2)
+    gid = rb.add_game(make_game(4, tag=0.0, terminated=False, bootstrap=1.0))
+    new = np.full(4, 3.0, np.float32)
+    assert rb.update_targets(gid, np.full((4, 2), 0.5, np.float32), new, 2.0, training_step=9)
+    assert not rb.update_targets(gid, np.full((4, 2), 0.1, np.float32), np.zeros(4, np.float32), 0.0,
+                                 training_step=5)
+    batch = rb.batch_at(rb.game_position_ids(gid))
+    np.testing.assert_allclose(batch.target_policies[:, 0], 0.5)
+    np.testing.assert_array_equal(batch.target_steps, 9)
+    z = n_step_targets(np.arange(1, 5, dtype=np.float32), new, 2.0, 2, 0.5)
+    np.testing.assert_allclose(batch.target_values[:, 0], z[:4])
+
+
+def test_target_mask_trains_past_a_termination_only() -> None:
+    rb = buffer(unroll=5)
+    done = rb.add_game(make_game(3, tag=1.0, terminated=True))
+    cut = rb.add_game(make_game(3, tag=2.0, terminated=False, bootstrap=4.0))
+    ended = rb.batch_at(rb.game_position_ids(done)[1:2])
+    np.testing.assert_array_equal(ended.mask[0], [1, 1, 1, 0, 0, 0])
+    np.testing.assert_array_equal(ended.target_mask[0], [1, 1, 1, 1, 1, 1])  # absorbing: 0 and 0
+    np.testing.assert_array_equal(ended.target_values[0, 2:], 0.0)
+    np.testing.assert_array_equal(ended.target_rewards[0, 3:], 0.0)
+    truncated = rb.batch_at(rb.game_position_ids(cut)[1:2])
+    np.testing.assert_array_equal(truncated.target_mask[0], [1, 1, 1, 0, 0, 0])
+    # a round trip through the saved state keeps both (they are rebuilt from per-game facts)
+    copy = buffer(unroll=5)
+    copy.load_state_arrays(rb.state_arrays())
+    again = copy.batch_at(rb.game_position_ids(done)[1:2])
+    np.testing.assert_array_equal(again.target_mask, ended.target_mask)
+    np.testing.assert_array_equal(again.target_steps, ended.target_steps)

@@ -171,3 +171,56 @@ def test_concurrent_writers_and_samplers_lose_and_duplicate_nothing(redis_server
                 live = obs[mask.astype(bool)]
                 assert (live[:, 0] == live[0, 0]).all() and int(live[0, 0]) in set(tags)
                 np.testing.assert_array_equal(np.diff(live[:, 1]), 1)
+
+
+def reanalysis_request(r, training_step: int) -> pb.ReanalysisGame:
+    return r.stub.GetGameForReanalysis(pb.ReanalysisRequest(fingerprint=r.fingerprint,
+                                                            training_step=training_step), timeout=10)
+
+
+def test_reanalysis_gets_its_share_of_the_search_and_none_when_off(redis_server) -> None:
+    """reanalyze_fraction 0.2: positions handed out for reanalysis stay at 0.2 / 0.8 of the
+    positions inserted (within one game), however often reanalysers ask."""
+    rng = np.random.default_rng(7)
+    with replay_server(redis_server.url, ["min_replay_positions=1", "reanalyze_fraction=0.2"]) as r:
+        games = [(f"g{i}", make_game(20, float(i), rng)) for i in range(10)]
+        r.stub.AddGames(add_request(r.fingerprint, games), timeout=10)  # 200 positions
+        handed, seen = 0, set()
+        while (reply := reanalysis_request(r, training_step=100)).found:
+            assert reply.game_id not in seen  # claimed: not handed to a second reanalyser
+            seen.add(reply.game_id)
+            handed += reply.observations.shape[0] - 1
+        assert reply.enabled and "budget spent" in reply.reason
+        assert 0.25 * 200 <= handed <= 0.25 * 200 + 20
+        r.stub.AddGames(add_request(r.fingerprint, [("more", make_game(80, 99.0, rng))]), timeout=10)
+        assert reanalysis_request(r, training_step=100).found  # more play, more budget
+    with replay_server(redis_server.url, ["min_replay_positions=1", "reanalyze=false"]) as r:
+        r.stub.AddGames(add_request(r.fingerprint, [("g", make_game(20, 0.0, rng))]), timeout=10)
+        reply = reanalysis_request(r, training_step=100)
+        assert not reply.found and not reply.enabled and "reanalyze=false" in reply.reason
+
+
+def test_older_reanalysis_results_are_refused(redis_server) -> None:
+    """Two reanalysers race on one game: the result from newer weights stays, in Redis and in the
+    index, whichever lands last."""
+    rng = np.random.default_rng(8)
+    with replay_server(redis_server.url, ["min_replay_positions=1"]) as r:
+        r.stub.AddGames(add_request(r.fingerprint, [("g", make_game(6, 0.0, rng))]), timeout=10)
+        game_id = reanalysis_request(r, training_step=50).game_id
+
+        def update(step: int, value: float) -> pb.UpdateTargetsResponse:
+            return r.stub.UpdateTargets(pb.UpdateTargetsRequest(
+                fingerprint=r.fingerprint, game_id=game_id,
+                policies=encode_array(np.full((6, 2), 0.5, np.float32)),
+                root_values=encode_array(np.full(6, value, np.float32)), bootstrap_value=0.0,
+                training_step=step), timeout=10)
+
+        newer = update(50, 7.0)
+        assert newer.updated and not newer.stale
+        older = update(30, -3.0)
+        assert not older.updated and older.stale
+        stored = dict(r.store.load())[game_id]
+        assert stored.training_step == 50
+        np.testing.assert_array_equal(stored.root_values, 7.0)
+        assert r.servicer.buffer.games[game_id].training_step == 50
+        assert r.servicer.metrics.stale_targets._value.get() == 1

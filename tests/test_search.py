@@ -87,8 +87,8 @@ def test_compiled_search_matches_search_driven_by_torch(small_network) -> None:
 
     def recurrent(states, actions):
         with torch.no_grad():
-            s = net.dynamics_step(torch.from_numpy(states), torch.from_numpy(actions))
-            r = support_to_scalar(net.reward(s), shape.reward_support_size)
+            s, reward_logits = net.dynamics_step(torch.from_numpy(states), torch.from_numpy(actions))
+            r = support_to_scalar(reward_logits, shape.reward_support_size)
             p, v = net.predict(s)
             return (s.numpy(), r.numpy(), torch.softmax(p, -1).numpy(),
                     support_to_scalar(v, shape.value_support_size).numpy())

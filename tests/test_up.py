@@ -12,10 +12,10 @@ import uuid
 from service_helpers import REPO, TINY, wait_for
 
 
-def up_command(redis_url: str, out, steps: int) -> list[str]:
+def up_command(redis_url: str, out, steps: int, extra: list[str] = ()) -> list[str]:
     command = [sys.executable, "-m", "muzero_cli.main", "up", "cartpole", "--actors", "2", "--out", str(out),
                "--redis-url", redis_url, "--redis-prefix", f"up-{uuid.uuid4().hex[:8]}"]
-    for item in [*TINY[:-1], f"training_steps={steps}"]:
+    for item in [*TINY[:-1], f"training_steps={steps}", *extra]:
         command += ["--set", item]
     return command
 
@@ -33,14 +33,15 @@ def children_alive(log_text: str) -> list[int]:
 
 
 def test_up_runs_to_the_last_evaluated_step_and_stops_everything(redis_server, tmp_path) -> None:
-    done = subprocess.run(up_command(redis_server.url, tmp_path, 80), capture_output=True, text=True,
-                          timeout=300, cwd=REPO)
+    # reanalyze=false: no reanalysis in the distributed system either, so no process for it
+    done = subprocess.run(up_command(redis_server.url, tmp_path, 80, ["reanalyze=false"]),
+                          capture_output=True, text=True, timeout=300, cwd=REPO)
     assert done.returncode == 0, done.stderr[-3000:]
     assert "the last training step is evaluated: done" in done.stderr
     with open(tmp_path / "eval.csv") as f:
         assert int(list(csv.DictReader(f))[-1]["training_step"]) == 80
     assert sorted(p.name for p in (tmp_path / "logs").iterdir()) == [
-        "actor-0.log", "actor-1.log", "evaluator.log", "learner.log", "reanalyze.log", "replay.log"]
+        "actor-0.log", "actor-1.log", "evaluator.log", "learner.log", "replay.log"]
     assert children_alive(done.stderr) == []
 
 

@@ -101,7 +101,7 @@ class SampleBatchRequest(_message.Message):
     def __init__(self, fingerprint: _Optional[_Union[ConfigFingerprint, _Mapping]] = ..., batch_size: _Optional[int] = ..., max_wait_s: _Optional[float] = ...) -> None: ...
 
 class Batch(_message.Message):
-    __slots__ = ("observations", "actions", "target_rewards", "target_values", "target_policies", "mask", "policy_mask", "weights", "position_ids")
+    __slots__ = ("observations", "actions", "target_rewards", "target_values", "target_policies", "mask", "policy_mask", "weights", "position_ids", "target_mask", "target_steps")
     OBSERVATIONS_FIELD_NUMBER: _ClassVar[int]
     ACTIONS_FIELD_NUMBER: _ClassVar[int]
     TARGET_REWARDS_FIELD_NUMBER: _ClassVar[int]
@@ -111,6 +111,8 @@ class Batch(_message.Message):
     POLICY_MASK_FIELD_NUMBER: _ClassVar[int]
     WEIGHTS_FIELD_NUMBER: _ClassVar[int]
     POSITION_IDS_FIELD_NUMBER: _ClassVar[int]
+    TARGET_MASK_FIELD_NUMBER: _ClassVar[int]
+    TARGET_STEPS_FIELD_NUMBER: _ClassVar[int]
     observations: Tensor
     actions: Tensor
     target_rewards: Tensor
@@ -120,7 +122,9 @@ class Batch(_message.Message):
     policy_mask: Tensor
     weights: Tensor
     position_ids: Tensor
-    def __init__(self, observations: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., target_rewards: _Optional[_Union[Tensor, _Mapping]] = ..., target_values: _Optional[_Union[Tensor, _Mapping]] = ..., target_policies: _Optional[_Union[Tensor, _Mapping]] = ..., mask: _Optional[_Union[Tensor, _Mapping]] = ..., policy_mask: _Optional[_Union[Tensor, _Mapping]] = ..., weights: _Optional[_Union[Tensor, _Mapping]] = ..., position_ids: _Optional[_Union[Tensor, _Mapping]] = ...) -> None: ...
+    target_mask: Tensor
+    target_steps: Tensor
+    def __init__(self, observations: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., target_rewards: _Optional[_Union[Tensor, _Mapping]] = ..., target_values: _Optional[_Union[Tensor, _Mapping]] = ..., target_policies: _Optional[_Union[Tensor, _Mapping]] = ..., mask: _Optional[_Union[Tensor, _Mapping]] = ..., policy_mask: _Optional[_Union[Tensor, _Mapping]] = ..., weights: _Optional[_Union[Tensor, _Mapping]] = ..., position_ids: _Optional[_Union[Tensor, _Mapping]] = ..., target_mask: _Optional[_Union[Tensor, _Mapping]] = ..., target_steps: _Optional[_Union[Tensor, _Mapping]] = ...) -> None: ...
 
 class SampleBatchResponse(_message.Message):
     __slots__ = ("ready", "reason", "batch")
@@ -149,22 +153,28 @@ class UpdatePrioritiesResponse(_message.Message):
     def __init__(self, updated: _Optional[int] = ...) -> None: ...
 
 class ReanalysisRequest(_message.Message):
-    __slots__ = ("fingerprint",)
+    __slots__ = ("fingerprint", "training_step")
     FINGERPRINT_FIELD_NUMBER: _ClassVar[int]
+    TRAINING_STEP_FIELD_NUMBER: _ClassVar[int]
     fingerprint: ConfigFingerprint
-    def __init__(self, fingerprint: _Optional[_Union[ConfigFingerprint, _Mapping]] = ...) -> None: ...
+    training_step: int
+    def __init__(self, fingerprint: _Optional[_Union[ConfigFingerprint, _Mapping]] = ..., training_step: _Optional[int] = ...) -> None: ...
 
 class ReanalysisGame(_message.Message):
-    __slots__ = ("found", "game_id", "observations", "training_step")
+    __slots__ = ("found", "game_id", "observations", "training_step", "reason", "enabled")
     FOUND_FIELD_NUMBER: _ClassVar[int]
     GAME_ID_FIELD_NUMBER: _ClassVar[int]
     OBSERVATIONS_FIELD_NUMBER: _ClassVar[int]
     TRAINING_STEP_FIELD_NUMBER: _ClassVar[int]
+    REASON_FIELD_NUMBER: _ClassVar[int]
+    ENABLED_FIELD_NUMBER: _ClassVar[int]
     found: bool
     game_id: int
     observations: Tensor
     training_step: int
-    def __init__(self, found: _Optional[bool] = ..., game_id: _Optional[int] = ..., observations: _Optional[_Union[Tensor, _Mapping]] = ..., training_step: _Optional[int] = ...) -> None: ...
+    reason: str
+    enabled: bool
+    def __init__(self, found: _Optional[bool] = ..., game_id: _Optional[int] = ..., observations: _Optional[_Union[Tensor, _Mapping]] = ..., training_step: _Optional[int] = ..., reason: _Optional[str] = ..., enabled: _Optional[bool] = ...) -> None: ...
 
 class UpdateTargetsRequest(_message.Message):
     __slots__ = ("fingerprint", "game_id", "policies", "root_values", "bootstrap_value", "training_step")
@@ -183,10 +193,12 @@ class UpdateTargetsRequest(_message.Message):
     def __init__(self, fingerprint: _Optional[_Union[ConfigFingerprint, _Mapping]] = ..., game_id: _Optional[int] = ..., policies: _Optional[_Union[Tensor, _Mapping]] = ..., root_values: _Optional[_Union[Tensor, _Mapping]] = ..., bootstrap_value: _Optional[float] = ..., training_step: _Optional[int] = ...) -> None: ...
 
 class UpdateTargetsResponse(_message.Message):
-    __slots__ = ("updated",)
+    __slots__ = ("updated", "stale")
     UPDATED_FIELD_NUMBER: _ClassVar[int]
+    STALE_FIELD_NUMBER: _ClassVar[int]
     updated: bool
-    def __init__(self, updated: _Optional[bool] = ...) -> None: ...
+    stale: bool
+    def __init__(self, updated: _Optional[bool] = ..., stale: _Optional[bool] = ...) -> None: ...
 
 class StatsRequest(_message.Message):
     __slots__ = ()
