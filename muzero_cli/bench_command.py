@@ -2,7 +2,7 @@
 
 - mcts_simulations_per_s: {B: simulations/s} on the paper's CartPole network (obs 4 -> [16] ->
   state 8, heads of one 16-unit layer, 21-bin supports, ELU), 50 simulations, 2 actions, with
-  root noise; median of timed blocks, as `shared/bench/mctx_peer.py` times its peer.
+  root noise; median of timed blocks, as `bench/mctx_peer.py` times the peer.
 - selfplay_env_steps_per_s: the cartpole preset's self-play (its num_envs environments).
 - learner_steps_per_s: batch 128, K = 10, both new losses on.
 - batch_build_ms: one prioritised batch of 128 windows of K = 10 from a full replay."""

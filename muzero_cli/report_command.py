@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import argparse
 import csv
-import itertools
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -23,6 +22,7 @@ import numpy as np
 
 from muzero_cli.experiments.grid import markdown_label, plot_label
 from muzero_cli.experiments.layout import Curve, CurveSet, find_curve_sets, read_curve, seed_statistics
+from muzero_cli.statistics import permutation_p_value
 from muzero_core.config import ConfigError
 
 WINDOW = 500
@@ -114,28 +114,6 @@ def learning_speed(curves: list[Curve], threshold: float) -> SpeedStats:
     nan = float("nan")
     return SpeedStats(means, float(np.mean(means)) if means else nan, float(np.std(means)) if means else nan,
                       threshold, len(firsts), len(curves), float(np.median(firsts)) if firsts else nan)
-
-
-def permutation_p_value(base: list[float], other: list[float], draws: int = 20000) -> float:
-    """One-sided p of mean(other) - mean(base) under random relabelling of the pooled values:
-    exact over every split when there are at most `draws` of them, else from `draws` seeded
-    shuffles."""
-    if not base or not other:
-        return float("nan")
-    pooled = np.array(base + other, np.float64)
-    size, n = len(pooled), len(other)
-    exact = math.comb(size, n) <= draws
-    if exact:
-        picks = np.array(list(itertools.combinations(range(size), n)))
-    else:
-        rng = np.random.default_rng(0)
-        picks = np.array([rng.permutation(size)[:n] for _ in range(draws)])
-    # a split's difference of means from the sum of the values labelled "other"
-    picked = pooled[picks].sum(axis=1)
-    diffs = picked / n - (pooled.sum() - picked) / (size - n)
-    above = int(np.sum(diffs >= float(np.mean(other) - np.mean(base)) - 1e-9))
-    # sampled: count the observed labelling itself, so p is never 0 (Phipson and Smyth)
-    return above / len(picks) if exact else (above + 1) / (draws + 1)
 
 
 def parse_thresholds(specs: list[str]) -> dict[str, float]:

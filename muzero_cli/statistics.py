@@ -1,0 +1,66 @@
+"""Seed-level statistics for comparing runs: permutation tests, Holm's correction, effect sizes.
+
+Seeds are the unit: each run gives one number (e.g. its mean reward over the final window) and
+two sets of runs are compared through those numbers, as the paper's spread is across runs."""
+
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+
+def permutation_p_value(base: list[float], other: list[float], draws: int = 20000,
+                        two_sided: bool = False) -> float:
+    """p of mean(other) - mean(base) under random relabelling of the pooled values: one-sided (the
+    share of labellings whose difference is at least the observed one) or two-sided (at least its
+    size, either sign). Exact over every split when there are at most `draws` of them, else from
+    `draws` seeded shuffles."""
+    if not base or not other:
+        return float("nan")
+    pooled = np.array(base + other, np.float64)
+    size, n = len(pooled), len(other)
+    exact = math.comb(size, n) <= draws
+    if exact:
+        picks = np.array(list(itertools.combinations(range(size), n)))
+    else:
+        rng = np.random.default_rng(0)
+        picks = np.array([rng.permutation(size)[:n] for _ in range(draws)])
+    # a split's difference of means from the sum of the values labelled "other"
+    picked = pooled[picks].sum(axis=1)
+    diffs = picked / n - (pooled.sum() - picked) / (size - n)
+    observed = float(np.mean(other) - np.mean(base))
+    if two_sided:
+        above = int(np.sum(np.abs(diffs) >= abs(observed) - 1e-9))
+    else:
+        above = int(np.sum(diffs >= observed - 1e-9))
+    # sampled: count the observed labelling itself, so p is never 0 (Phipson and Smyth)
+    return above / len(picks) if exact else (above + 1) / (draws + 1)
+
+
+def smallest_p_value(n_base: int, n_other: int, two_sided: bool = True) -> float:
+    """The smallest p an exact permutation test can give with these seed counts: below it no
+    difference can be established, whatever the data."""
+    return (2 if two_sided else 1) / math.comb(n_base + n_other, n_other)
+
+
+def holm(p_values: list[float]) -> list[float]:
+    """Holm's step-down adjustment for a family of tests (NaN p-values are left out of it)."""
+    order = [i for i in np.argsort(p_values) if not math.isnan(p_values[i])]
+    m = len(order)
+    adjusted = [float("nan")] * len(p_values)
+    running = 0.0
+    for rank, i in enumerate(order):
+        running = max(running, min(1.0, (m - rank) * p_values[i]))
+        adjusted[i] = running
+    return adjusted
+
+
+def cohens_d(base: list[float], other: list[float]) -> float:
+    """(mean(other) - mean(base)) over the pooled std (ddof=1)."""
+    if len(base) < 2 or len(other) < 2:
+        return float("nan")
+    pooled = ((len(base) - 1) * np.var(base, ddof=1) + (len(other) - 1) * np.var(other, ddof=1)) / (
+        len(base) + len(other) - 2)
+    return float((np.mean(other) - np.mean(base)) / math.sqrt(pooled)) if pooled > 0 else float("nan")
