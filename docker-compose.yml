@@ -1,9 +1,12 @@
 # The whole system as containers, with Prometheus and Grafana:
 #
-#   export GRAFANA_ADMIN_PASSWORD=...        # required: Grafana has no default password here
 #   docker compose up --build --scale actor=8
 #
-# Grafana: http://127.0.0.1:3000 (dashboard "MuZero"); Prometheus: http://127.0.0.1:9090.
+# Grafana: http://127.0.0.1:3000 (dashboard "MuZero", read-only without logging in; the admin
+# password is GRAFANA_ADMIN_PASSWORD, or one generated at first start and printed to Grafana's
+# log); Prometheus: http://127.0.0.1:9090.
+# Without a registry: `muzero images` builds every image from Debian packages, then
+#   eval "$(muzero images --print-env)" && docker compose up -d --no-build --scale actor=8 --scale grafana=0
 # The preset and the paper's variant come from the environment (or a .env file beside this one):
 #   MUZERO_PRESET=lunarlander MUZERO_SET="reconstruction_weight=1 consistency_weight=1" docker compose up
 # Every MUZERO_* variable, Docker Swarm with this file, and Kubernetes: deploy/README.md.
@@ -13,6 +16,8 @@ x-muzero: &muzero
   build:
     context: .
     dockerfile: deploy/Dockerfile
+    args:
+      BASE_IMAGE: ${MUZERO_BASE_IMAGE:-python:3.11-slim-bookworm}
   init: true
   restart: unless-stopped
   stop_grace_period: 60s
@@ -37,9 +42,12 @@ x-healthcheck: &healthcheck
 
 services:
   redis:
-    image: redis:7.4-alpine
-    # every game is appended to the AOF on the named volume: a restart keeps them all
-    command: ["redis-server", "--appendonly", "yes", "--appendfsync", "everysec", "--save", ""]
+    image: ${REDIS_IMAGE:-redis:7.4-alpine}
+    # every game is appended to the AOF on the named volume: a restart keeps them all. Protected
+    # mode off, as the registry image's entry point does: Debian's redis-server refuses other
+    # containers without it; only this stack's network reaches it (nothing is published)
+    command: ["redis-server", "--appendonly", "yes", "--appendfsync", "everysec", "--save", "",
+              "--dir", "/data", "--protected-mode", "no"]
     volumes:
       - redis-data:/data
     healthcheck:
@@ -141,7 +149,7 @@ services:
       endpoint_mode: dnsrr
 
   prometheus:
-    image: prom/prometheus:v2.53.3
+    image: ${PROMETHEUS_IMAGE:-prom/prometheus:v2.53.3}
     command:
       - --config.file=/etc/prometheus/prometheus.yml
       - --storage.tsdb.path=/prometheus
@@ -164,15 +172,24 @@ services:
     deploy: *stateful-deploy
 
   grafana:
-    image: grafana/grafana:11.3.0
+    image: ${GRAFANA_IMAGE:-grafana/grafana:11.3.0}
+    # first-start.sh: no default password. GRAFANA_ADMIN_PASSWORD when given, else one generated
+    # when Grafana first creates its database, printed to this log; then the image's /run.sh
+    entrypoint: ["sh", "/etc/grafana/first-start.sh"]
+    command: ["/run.sh"]
     environment:
       GF_SECURITY_ADMIN_USER: ${GRAFANA_ADMIN_USER:-admin}
-      GF_SECURITY_ADMIN_PASSWORD: ${GRAFANA_ADMIN_PASSWORD:?set GRAFANA_ADMIN_PASSWORD (Grafana's admin password; no default)}
+      GF_SECURITY_ADMIN_PASSWORD: ${GRAFANA_ADMIN_PASSWORD:-}
       GF_USERS_ALLOW_SIGN_UP: "false"
-      GF_AUTH_ANONYMOUS_ENABLED: "false"
+      # anyone who reaches the port (127.0.0.1 unless MUZERO_PUBLISH_ADDRESS) sees the dashboard
+      # and can change nothing
+      GF_AUTH_ANONYMOUS_ENABLED: "true"
+      GF_AUTH_ANONYMOUS_ORG_ROLE: Viewer
       GF_ANALYTICS_REPORTING_ENABLED: "false"
       GF_DASHBOARDS_DEFAULT_HOME_DASHBOARD_PATH: /etc/grafana/dashboards/muzero.json
     configs:
+      - source: grafana-first-start
+        target: /etc/grafana/first-start.sh
       - source: grafana-datasource
         target: /etc/grafana/provisioning/datasources/prometheus.yml
       - source: grafana-dashboard-provider
@@ -206,6 +223,8 @@ configs:
     file: ./deploy/prometheus/prometheus.yml
   prometheus-alerts:
     file: ./deploy/prometheus/alerts.yml
+  grafana-first-start:
+    file: ./deploy/grafana/first-start.sh
   grafana-datasource:
     file: ./deploy/grafana/provisioning/datasources/prometheus.yml
   grafana-dashboard-provider:

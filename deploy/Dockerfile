@@ -6,6 +6,8 @@
 #   docker build -f deploy/Dockerfile -t muzero-ssl:cuda \
 #     --build-arg TORCH_INDEX_URL=https://download.pytorch.org/whl/cu128 \
 #     --build-arg BASE_IMAGE=nvidia/cuda:12.8.1-cudnn-runtime-ubuntu22.04 .
+# Without a registry (`muzero images`): BASE_IMAGE is a Debian image made by debootstrap and
+# deploy/wheelhouse/ holds every dependency's wheel, so the build reaches no network at all.
 ARG BASE_IMAGE=python:3.11-slim-bookworm
 
 FROM ${BASE_IMAGE} AS base
@@ -24,25 +26,43 @@ RUN if ! command -v python3.11 >/dev/null 2>&1; then \
 
 FROM base AS build
 ARG TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu
+# Wheels built on the host (`muzero images`); with any there, pip installs from them alone
+# (--no-index) and no compiler is needed. Without, the folder holds only its README.
+COPY deploy/wheelhouse/ /wheels/
 # Compilers only here, for a dependency without a wheel on this platform (box2d needs swig);
 # the final image copies the virtual environment and none of these.
 # hadolint ignore=DL3008
-RUN apt-get update \
-    && apt-get install -y --no-install-recommends build-essential swig \
-    && if ! command -v python3.11-config >/dev/null 2>&1; then \
-         apt-get install -y --no-install-recommends python3.11-dev; \
-       fi \
-    && rm -rf /var/lib/apt/lists/*
+RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
+      echo "deploy/wheelhouse has wheels: installing offline, no compilers needed"; \
+    else \
+      apt-get update \
+      && apt-get install -y --no-install-recommends build-essential swig \
+      && if ! command -v python3.11-config >/dev/null 2>&1; then \
+           apt-get install -y --no-install-recommends python3.11-dev; \
+         fi \
+      && rm -rf /var/lib/apt/lists/*; \
+    fi
 RUN python3.11 -m venv /opt/venv
 ENV PATH=/opt/venv/bin:$PATH
-RUN pip install --index-url "${TORCH_INDEX_URL}" torch==2.13.0
+# offline: every dependency in this layer, which only a changed wheelhouse invalidates
+RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
+      pip install --no-index --find-links /wheels /wheels/*.whl; \
+    else \
+      pip install --index-url "${TORCH_INDEX_URL}" torch==2.13.0; \
+    fi
 WORKDIR /src
 COPY pyproject.toml README.md ./
 COPY muzero_core ./muzero_core
 COPY muzero_cli ./muzero_cli
 COPY services ./services
-# the pinned dependencies of pyproject.toml; torch==2.13.0 is already there
-RUN pip install . && python -m compileall -q /opt/venv/lib
+# the pinned dependencies of pyproject.toml; torch==2.13.0 is already there. Byte code compiled
+# now (the image runs read-only as 10001), except torch's Python 3.12-only test files
+RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
+      pip install --no-index --find-links /wheels .; \
+    else \
+      pip install .; \
+    fi \
+    && python -m compileall -q -x '/torch/testing/_internal/py31[2-9]' /opt/venv/lib
 
 FROM base
 RUN groupadd --system --gid 10001 muzero \

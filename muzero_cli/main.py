@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
     health.add_argument("--tls-ca", default=None, help="PEM certificates to trust when the service uses TLS")
     health.set_defaults(func=_health)
 
-    from muzero_cli import diagnose_command, experiment_command, report_command
+    from muzero_cli import diagnose_command, experiment_command, images_command, report_command
 
     experiment = sub.add_parser(
         "experiment", help="a grid of variants x seeds of `muzero train` runs, in parallel",
@@ -154,6 +154,12 @@ def build_parser() -> argparse.ArgumentParser:
         "consistency, reward and value errors, reconstruction error; tables and plots.")
     diagnose_command.add_arguments(diagnose)
     diagnose.set_defaults(func=diagnose_command.run)
+
+    images = sub.add_parser(
+        "images", help="build every container image offline (Debian packages, a host wheelhouse)",
+        description=images_command.DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    images_command.add_arguments(images)
+    images.set_defaults(func=images_command.run)
     return parser
 
 

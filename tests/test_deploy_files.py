@@ -66,6 +66,10 @@ def compose_config(env: dict[str, str] | None = None) -> dict:
     return json.loads(compose("config", "--format", "json", env=env).stdout)
 
 
+def compose_config_of(path: Path) -> dict:
+    return json.loads(compose("config", "--format", "json", compose_file=path).stdout)
+
+
 # the Dockerfile, read as Docker reads it ---------------------------------------------------------------
 
 def dockerfile_stages(path: Path = DOCKERFILE) -> list[list[tuple[str, str]]]:
@@ -133,15 +137,48 @@ def test_compose_file_validates_with_compose() -> None:
     assert result.stdout == ""
 
 
-def test_compose_refuses_a_broken_file_and_a_missing_grafana_password(tmp_path) -> None:
+def test_compose_refuses_a_broken_file_and_needs_no_variable(tmp_path) -> None:
     broken = tmp_path / "docker-compose.yml"
     broken.write_text(COMPOSE_FILE.read_text().replace("condition: service_healthy",
                                                        "condition: service_healty", 1))
     for path in (DEPLOY / "prometheus", DEPLOY / "grafana"):
         shutil.copytree(path, tmp_path / "deploy" / path.name)
     assert compose("config", "-q", compose_file=broken, check=False).returncode != 0
-    missing = compose("config", "-q", env={}, check=False)
-    assert missing.returncode != 0 and "GRAFANA_ADMIN_PASSWORD" in missing.stderr
+    # the bare `docker compose up --scale actor=8`: no variable set at all
+    bare = compose_config(env={})["services"]
+    assert bare["grafana"]["environment"]["GF_SECURITY_ADMIN_PASSWORD"] == ""
+    assert bare["grafana"]["environment"]["GF_AUTH_ANONYMOUS_ENABLED"] == "true"
+    assert bare["grafana"]["environment"]["GF_AUTH_ANONYMOUS_ORG_ROLE"] == "Viewer"
+
+
+def test_images_are_the_registry_ones_unless_variables_name_offline_ones() -> None:
+    services = compose_config(env={})["services"]
+    assert services["redis"]["image"] == "redis:7.4-alpine"
+    assert services["prometheus"]["image"] == "prom/prometheus:v2.53.3"
+    assert services["grafana"]["image"] == "grafana/grafana:11.3.0"
+    assert services["replay"]["build"]["args"] == {"BASE_IMAGE": "python:3.11-slim-bookworm"}
+    offline = {"MUZERO_IMAGE": "muzero-ssl:offline", "MUZERO_BASE_IMAGE": "muzero-offline/python:bookworm",
+               "REDIS_IMAGE": "muzero-offline/redis:bookworm",
+               "PROMETHEUS_IMAGE": "muzero-offline/prometheus:bookworm", "GRAFANA_IMAGE": "my/grafana:1"}
+    services = compose_config(env=offline)["services"]
+    assert services["redis"]["image"] == offline["REDIS_IMAGE"]
+    assert services["prometheus"]["image"] == offline["PROMETHEUS_IMAGE"]
+    assert services["grafana"]["image"] == offline["GRAFANA_IMAGE"]
+    for name in MUZERO_SERVICES:
+        assert services[name]["image"] == offline["MUZERO_IMAGE"]
+        assert services[name]["build"]["args"] == {"BASE_IMAGE": offline["MUZERO_BASE_IMAGE"]}
+    # Debian's redis-server refuses other containers in protected mode; the AOF goes to the volume
+    command = services["redis"]["command"]
+    assert command[command.index("--protected-mode") + 1] == "no"
+    assert command[command.index("--dir") + 1] == "/data"
+
+
+def test_offline_override_leaves_grafana_out_unless_asked_for() -> None:
+    override = ["-f", str(COMPOSE_FILE), "-f", str(DEPLOY / "compose.offline.yml")]
+    started = compose(*override, "config", "--services").stdout.split()
+    assert set(started) == {*MUZERO_SERVICES, "redis", "prometheus"}
+    asked = compose(*override, "--profile", "grafana", "config", "--services").stdout.split()
+    assert "grafana" in asked
 
 
 def test_compose_services_health_ordering_and_ports() -> None:
@@ -220,27 +257,48 @@ def test_preset_variant_token_and_ports_come_from_the_environment() -> None:
     assert (port["host_ip"], port["published"], port["target"]) == ("0.0.0.0", "3300", 3000)
 
 
-def test_swarm_stack_file_keeps_everything_swarm_reads(tmp_path) -> None:
+def swarm_stack_module():
     sys.path.insert(0, str(DEPLOY))
     try:
-        import smoke
+        import swarm_stack
     finally:
         sys.path.remove(str(DEPLOY))
+    return swarm_stack
+
+
+def test_swarm_stack_file_keeps_everything_swarm_reads(tmp_path) -> None:
     path = tmp_path / "stack.yml"
-    smoke.write_stack_file(path)
+    assert swarm_stack_module().main([str(path)]) == 0
     stack = yaml.safe_load(path.read_text())
-    original = yaml.safe_load(COMPOSE_FILE.read_text())
-    assert set(stack["services"]) == set(original["services"])
+    original = compose_config(env={})
+    raw = yaml.safe_load(COMPOSE_FILE.read_text())
+    assert set(stack["services"]) == set(raw["services"])
     assert not [k for k in stack if k.startswith("x-")]
     for name, service in stack["services"].items():
-        assert "depends_on" not in service and "build" not in service, name
-        for key in ("image", "command", "environment", "healthcheck", "volumes", "configs", "deploy"):
-            assert service.get(key) == original["services"][name].get(key), (name, key)
-    assert stack["services"]["prometheus"]["ports"] == ["${PROMETHEUS_PORT:-9090}:9090"]
-    assert stack["services"]["actor"]["deploy"]["endpoint_mode"] == "dnsrr"
+        assert "depends_on" not in service and "build" not in service and "restart" not in service, name
+        for key in ("image", "command", "environment", "healthcheck", "volumes", "configs"):
+            assert service.get(key) == raw["services"][name].get(key), (name, key)
+        # no virtual IPs (they need IPVS): each name resolves to its tasks, as Prometheus needs
+        assert service["deploy"]["endpoint_mode"] == "dnsrr", name
+        assert {k: v for k, v in service["deploy"].items() if k != "endpoint_mode"} == \
+            {k: v for k, v in raw["services"][name].get("deploy", {}).items() if k != "endpoint_mode"}, name
+    assert stack["services"]["prometheus"]["ports"] == [
+        {"target": 9090, "published": "${PROMETHEUS_PORT:-9090}", "protocol": "tcp", "mode": "host"}]
     assert all(Path(c["file"]).is_absolute() and Path(c["file"]).is_file() for c in stack["configs"].values())
-    # still a file Compose accepts, from any directory
-    assert compose("config", "-q", compose_file=path).returncode == 0
+    # still a file Compose accepts, from any directory, with the same services
+    resolved = compose_config_of(path)
+    assert resolved["services"]["prometheus"]["ports"][0]["mode"] == "host"
+    assert set(resolved["services"]) == set(original["services"])
+
+
+def test_swarm_stack_file_without_grafana_drops_its_files_too(tmp_path) -> None:
+    path = tmp_path / "stack.yml"
+    assert swarm_stack_module().main([str(path), "--without", "grafana"]) == 0
+    stack = yaml.safe_load(path.read_text())
+    assert "grafana" not in stack["services"]
+    assert set(stack["configs"]) == {"prometheus-config", "prometheus-alerts"}
+    with pytest.raises(KeyError, match="grafan"):
+        swarm_stack_module().stack_file(without=["grafan"])
 
 
 # the Dockerfile -------------------------------------------------------------------------------------
@@ -308,11 +366,15 @@ def test_dockerignore_sends_only_the_package() -> None:
     assert {"pyproject.toml", "README.md", "muzero_core/config.py", "muzero_core/presets/cartpole.yaml",
             "services/serve.py", "services/wire/muzero_pb2.py", "muzero_cli/main.py"} <= sent
     sent.discard("deploy/Dockerfile")  # the builder always sends the Dockerfile itself
-    assert not [p for p in sent if p.startswith((".venv", ".git/", "tests", "runs", "deploy/"))]
+    # deploy/wheelhouse/: `muzero images`'s wheels for an offline build (its README otherwise)
+    assert "deploy/wheelhouse/README.md" in sent
+    assert not [p for p in sent if p.startswith((".venv", ".git/", "tests", "runs", "deploy/"))
+                and not (p + "/").startswith("deploy/wheelhouse/")]
     assert not [p for p in sent if "__pycache__" in p or p.endswith((".pyc", ".nbi", ".nbc"))]
     for args in instruction(dockerfile_stages()[1], "COPY"):
         for source in args.split()[:-1]:
-            assert any(p == source or p.startswith(source + "/") for p in sent), source
+            folder = source.rstrip("/")
+            assert any(p == folder or p.startswith(folder + "/") for p in sent), source
 
 
 # Kubernetes -----------------------------------------------------------------------------------------
@@ -485,6 +547,42 @@ def test_grafana_provisioning_matches_the_compose_mounts() -> None:
     env = services["grafana"]["environment"]
     assert env["GF_SECURITY_ADMIN_PASSWORD"] == COMPOSE_ENV["GRAFANA_ADMIN_PASSWORD"]
     assert env["GF_DASHBOARDS_DEFAULT_HOME_DASHBOARD_PATH"] in mounts
+    assert services["grafana"]["entrypoint"] == ["sh", "/etc/grafana/first-start.sh"]
+    assert mounts["/etc/grafana/first-start.sh"] == "grafana-first-start"
+    assert services["grafana"]["command"] == ["/run.sh"]  # the grafana/grafana image's entry point
+
+
+def grafana_first_start(data: Path, **env: str) -> subprocess.CompletedProcess:
+    """deploy/grafana/first-start.sh with `env` as the command it hands over to, so its output
+    shows the environment Grafana would get."""
+    script = DEPLOY / "grafana" / "first-start.sh"
+    return subprocess.run(["sh", str(script), "env"], capture_output=True, text=True, check=True, timeout=30,
+                          env={"PATH": os.environ["PATH"], "GF_PATHS_DATA": str(data), **env})
+
+
+def handed_over(result: subprocess.CompletedProcess) -> dict[str, str]:
+    return dict(line.split("=", 1) for line in result.stdout.splitlines() if line.startswith("GF_"))
+
+
+def test_grafana_first_start_generates_prints_and_keeps_a_password(tmp_path) -> None:
+    first = grafana_first_start(tmp_path, GF_SECURITY_ADMIN_PASSWORD="")
+    password = handed_over(first)["GF_SECURITY_ADMIN_PASSWORD"]
+    assert len(password) >= 20 and password.isalnum()
+    assert f"generated password: {password}" in first.stdout
+    kept = tmp_path / "admin-password"
+    assert kept.read_text().strip() == password and kept.stat().st_mode & 0o777 == 0o600
+    assert handed_over(grafana_first_start(tmp_path / "again"))["GF_SECURITY_ADMIN_PASSWORD"] != password
+    # once Grafana made its database the variable no longer matters: nothing new is generated
+    (tmp_path / "grafana.db").write_bytes(b"")
+    later = grafana_first_start(tmp_path, GF_SECURITY_ADMIN_PASSWORD="")
+    assert "GF_SECURITY_ADMIN_PASSWORD" not in handed_over(later) and "generated password" not in later.stdout
+    assert kept.read_text().strip() == password
+
+
+def test_grafana_first_start_takes_a_given_password_as_it_is(tmp_path) -> None:
+    given = grafana_first_start(tmp_path, GF_SECURITY_ADMIN_PASSWORD="chosen-one")
+    assert handed_over(given)["GF_SECURITY_ADMIN_PASSWORD"] == "chosen-one"
+    assert "generated" not in given.stdout and not (tmp_path / "admin-password").exists()
 
 
 def test_readme_documents_every_variable() -> None:
