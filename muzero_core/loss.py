@@ -20,7 +20,7 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from muzero_core.networks import MuZeroNetwork
+from muzero_core.networks import MuZeroNetwork, scale_state
 from muzero_core.replay_buffer import Batch
 from muzero_core.support import scalar_to_support, support_to_scalar
 
@@ -57,13 +57,14 @@ def unroll(network: MuZeroNetwork, observations: torch.Tensor,
            actions: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
     """States s^0..s^K [B, K+1, S] and the reward logits of g's steps 1..K [B, K, 2n+1]."""
     state = network.represent(observations[:, 0])
-    states, rewards = [state], []
+    states, unscaled = [state], []
     for k in range(actions.shape[1]):
-        state, reward = network.dynamics_step(state if k == 0 else scale_gradient(state, 0.5),
-                                              actions[:, k])
+        raw = network.dynamics_unscaled(state if k == 0 else scale_gradient(state, 0.5), actions[:, k])
+        state = scale_state(raw)
         states.append(state)
-        rewards.append(reward)
-    return torch.stack(states, dim=1), torch.stack(rewards, dim=1)
+        unscaled.append(raw)
+    # the reward head once over all K steps: one batched call instead of K small ones
+    return torch.stack(states, dim=1), network.reward(torch.stack(unscaled, dim=1))
 
 
 def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights: LossWeights,

@@ -62,12 +62,16 @@ class MuZeroNetwork(nn.Module):
     def represent(self, observation: torch.Tensor) -> torch.Tensor:
         return scale_state(self.representation(observation))
 
+    def dynamics_unscaled(self, state: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """g's next state before min-max scaling: what the reward head reads."""
+        one_hot = torch.nn.functional.one_hot(action.long(), self.shape.action_count).to(state.dtype)
+        return self.dynamics(torch.cat([state, one_hot], dim=-1))
+
     def dynamics_step(self, state: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """g: (next state, min-max scaled; reward logits). As in the reference, the reward head
         reads the state before scaling: scaling drops its offset and spread, which the reward
         may depend on."""
-        one_hot = torch.nn.functional.one_hot(action.long(), self.shape.action_count).to(state.dtype)
-        raw = self.dynamics(torch.cat([state, one_hot], dim=-1))
+        raw = self.dynamics_unscaled(state, action)
         return scale_state(raw), self.reward(raw)
 
     def predict(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
