@@ -115,7 +115,11 @@ def build_parser() -> argparse.ArgumentParser:
         "when the last training step has been evaluated. Logs, checkpoints and eval.csv go to --out.")
     up.add_argument("config", help=f"a preset ({', '.join(PRESETS)}) or a YAML file")
     up.add_argument("--actors", type=int, default=2, help="number of actor processes (default 2)")
-    up.add_argument("--redis-url", default="redis://127.0.0.1:6379/0", help="replay's Redis")
+    up.add_argument("--redis-url", default=None,
+                    help="replay's Redis; it must answer within 3 s. Default: the one at "
+                    "redis://127.0.0.1:6379/0 (or $MUZERO_DEFAULT_REDIS_URL) when it answers, else "
+                    "a redis-server started for the run (append-only file in OUT/redis/, found "
+                    "again when the run resumes)")
     up.add_argument("--redis-prefix", default="muzero", help="key prefix of this run in Redis")
     up.add_argument("--out", default="runs/up", help="logs, checkpoints and eval.csv (default runs/up)")
     up.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")

@@ -2,14 +2,18 @@
 
 Each service is the same `muzero serve NAME` command a container runs; logs go to DIR/logs/.
 The launcher ends when the evaluator has scored the last training step, on Ctrl-C or SIGTERM,
-or when replay or the learner dies; it stops actors first and replay last."""
+or when replay or the learner dies; it stops actors first and replay last.
+
+Redis: an explicit --redis-url must answer within a few seconds, or `muzero up` stops with the
+URL named. Without one, the machine's Redis at the default URL is used when it answers, else a
+redis-server of the run's own starts (AOF in DIR/redis/, loopback, a free port) and stops at the
+end; a run resumed from the same folder finds its games in that AOF."""
 
 from __future__ import annotations
 
 import logging
 import os
 import signal
-import socket
 import subprocess
 import sys
 import threading
@@ -20,6 +24,8 @@ from pathlib import Path
 import grpc
 
 from muzero_core.config import load_config
+from services.local_redis import LocalRedis, ping
+from services.ports import free_port
 from services.runtime import Security, connect
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
@@ -28,23 +34,34 @@ log = logging.getLogger("muzero.up")
 
 STOP_ORDER = ("actor", "reanalyze", "evaluator", "learner", "replay")
 ESSENTIAL = ("replay", "learner")
+# where `muzero up` looks for a running Redis before it starts its own
+DEFAULT_REDIS_URL = os.environ.get("MUZERO_DEFAULT_REDIS_URL", "redis://127.0.0.1:6379/0")
+REDIS_ANSWER_S = 3.0  # how long an explicit --redis-url gets to answer
 
 
-_handed_out: set[int] = set()
-_handed_out_lock = threading.Lock()
+class RedisNotAvailable(RuntimeError):
+    """No Redis to use: the message names the URL and what to do."""
 
 
-def free_port() -> int:
-    """A loopback port free now and never returned before by this process: the OS may hand the
-    same free port out twice before anyone binds it, and two services would then share it."""
-    with _handed_out_lock:
-        while True:
-            with socket.socket() as s:
-                s.bind(("127.0.0.1", 0))
-                port = s.getsockname()[1]
-            if port not in _handed_out:
-                _handed_out.add(port)
-                return port
+def choose_redis(redis_url: str | None, out: Path) -> tuple[str, LocalRedis | None]:
+    """(the URL replay uses, the redis-server started for it or None)."""
+    if redis_url is not None:
+        problem = ping(redis_url, REDIS_ANSWER_S)
+        if problem is not None:
+            shown = redis_url.split("@")[-1]  # never log a password
+            raise RedisNotAvailable(f"no Redis answers at {shown} ({problem}): start it, or leave out "
+                                    "--redis-url and `muzero up` starts a redis-server of its own")
+        return redis_url, None
+    if ping(DEFAULT_REDIS_URL, 1.0) is None:
+        log.info("using the Redis at %s", DEFAULT_REDIS_URL)
+        return DEFAULT_REDIS_URL, None
+    try:
+        own = LocalRedis(out / "redis").start()
+    except RuntimeError as exc:
+        raise RedisNotAvailable(f"no Redis answers at {DEFAULT_REDIS_URL}, and {exc}") from exc
+    log.info("no Redis at %s: started redis-server on 127.0.0.1:%d (append-only file in %s), "
+             "stopped at the end", DEFAULT_REDIS_URL, own.port, own.directory)
+    return own.url, own
 
 
 @dataclass
@@ -137,9 +154,14 @@ def _latest_point(channel: grpc.Channel) -> pb.EvaluationPoint | None:
     return curve.points[-1] if curve.points else None
 
 
-def run_up(preset: str, actors: int, out: Path, redis_url: str, redis_prefix: str,
+def run_up(preset: str, actors: int, out: Path, redis_url: str | None, redis_prefix: str,
            overrides: list[str]) -> int:
     config = load_config(preset, overrides)  # fail here, with the key named, not in five logs
+    try:
+        redis_url, own_redis = choose_redis(redis_url, out)
+    except RedisNotAvailable as exc:
+        log.error("%s", exc)
+        return 2
     stack = LocalStack(preset, actors, out, redis_url, redis_prefix, overrides)
     stop = threading.Event()
     signal.signal(signal.SIGTERM, lambda *_: stop.set())
@@ -168,4 +190,7 @@ def run_up(preset: str, actors: int, out: Path, redis_url: str, redis_prefix: st
         log.info("stopping all services")
         evaluator.close()
         stack.stop()
+        if own_redis is not None:
+            own_redis.stop()
+            log.info("stopped the run's redis-server (its games stay in %s)", own_redis.directory)
     return code

@@ -4,7 +4,6 @@ health checks, /metrics scrapes, and an in-process replay server on real gRPC an
 from __future__ import annotations
 
 import contextlib
-import shutil
 import subprocess
 import sys
 import time
@@ -16,14 +15,14 @@ from pathlib import Path
 
 import grpc
 import numpy as np
-import redis
 from grpc_health.v1 import health_pb2, health_pb2_grpc
 from prometheus_client.parser import text_string_to_metric_families
 
 from muzero_core.config import MuZeroConfig, load_config
 from muzero_core.game import GameRecord
-from services.launcher import free_port
+from services.local_redis import LocalRedis
 from services.metrics import ReplayMetrics
+from services.ports import free_port
 from services.replay import ReplayServicer
 from services.replay_store import RedisReplayStore
 from services.runtime import Security, ServiceRuntime, connect
@@ -49,52 +48,12 @@ def wait_for(predicate, timeout: float, what: str, interval: float = 0.2):
     raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
 
 
-class RedisServer:
-    """A redis-server of the test's own on a free port, optionally with an append-only file."""
+class RedisServer(LocalRedis):
+    """A redis-server of the test's own on a free port, optionally with an append-only file
+    (fsync on every write, so that a killed server has lost nothing it acknowledged)."""
 
     def __init__(self, directory: Path, appendonly: bool = False, password: str | None = None) -> None:
-        if shutil.which("redis-server") is None:
-            raise RuntimeError("redis-server is not installed (apt-get install redis-server)")
-        self.directory = directory
-        self.directory.mkdir(parents=True, exist_ok=True)
-        self.port = free_port()
-        self.appendonly = appendonly
-        self.password = password
-        self.process: subprocess.Popen | None = None
-
-    @property
-    def url(self) -> str:
-        auth = f":{self.password}@" if self.password else ""
-        return f"redis://{auth}127.0.0.1:{self.port}/0"
-
-    def client(self) -> redis.Redis:
-        return redis.Redis.from_url(self.url)
-
-    def start(self) -> RedisServer:
-        command = ["redis-server", "--port", str(self.port), "--bind", "127.0.0.1", "--save", "",
-                   "--dir", str(self.directory), "--appendonly", "yes" if self.appendonly else "no",
-                   "--appendfsync", "always", "--logfile", str(self.directory / "redis.log")]
-        if self.password:
-            command += ["--requirepass", self.password]
-        self.process = subprocess.Popen(command, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-
-        def answers() -> bool:
-            try:
-                return bool(self.client().ping())
-            except redis.RedisError:
-                return False
-        wait_for(answers, 20, f"redis-server on port {self.port}", 0.05)
-        return self
-
-    def stop(self) -> None:
-        if self.process is not None and self.process.poll() is None:
-            self.process.terminate()
-            self.process.wait(10)
-
-    def kill(self) -> None:
-        if self.process is not None and self.process.poll() is None:
-            self.process.kill()
-            self.process.wait(10)
+        super().__init__(directory, appendonly=appendonly, password=password, fsync="always")
 
 
 def health_status(port: int, security: Security | None = None) -> int | None:

@@ -3,13 +3,18 @@
 from __future__ import annotations
 
 import csv
+import os
 import re
 import signal
 import subprocess
 import sys
+import time
 import uuid
 
 from service_helpers import REPO, TINY, wait_for
+
+from services.local_redis import LocalRedis
+from services.ports import free_port
 
 
 def up_command(redis_url: str, out, steps: int, extra: list[str] = ()) -> list[str]:
@@ -60,3 +65,36 @@ def test_ctrl_c_stops_every_service(redis_server, tmp_path) -> None:
     assert "stopping all services" in stderr
     assert children_alive(stderr) == []
     assert "checkpoint" in (tmp_path / "logs" / "learner.log").read_text()
+
+
+def test_up_without_a_redis_starts_its_own_and_finds_its_games_again(tmp_path) -> None:
+    """No Redis where `muzero up` looks: it starts a redis-server of the run's own (AOF in the run
+    folder), trains to the last step, stops it; run again on the same folder, the games are back."""
+    nowhere = f"redis://127.0.0.1:{free_port()}/0"  # nothing listens there
+    env = {**os.environ, "MUZERO_DEFAULT_REDIS_URL": nowhere}
+    command = [part for part in up_command("unused", tmp_path, 80) if part != "unused"]
+    command.remove("--redis-url")
+    done = subprocess.run(command, capture_output=True, text=True, timeout=300, cwd=REPO, env=env)
+    assert done.returncode == 0, done.stderr[-3000:]
+    assert "started redis-server on 127.0.0.1:" in done.stderr
+    assert "stopped the run's redis-server" in done.stderr
+    assert children_alive(done.stderr) == []
+    assert (tmp_path / "redis" / "redis.log").exists()
+    own = LocalRedis(tmp_path / "redis").start()  # the same folder, as a resumed run starts it
+    try:
+        prefix = command[command.index("--redis-prefix") + 1]
+        assert own.client().llen(f"{prefix}:order") > 0
+    finally:
+        own.stop()
+
+
+def test_an_explicit_redis_url_that_does_not_answer_fails_fast(tmp_path) -> None:
+    nowhere = f"redis://127.0.0.1:{free_port()}/0"
+    started = time.monotonic()
+    done = subprocess.run(up_command(nowhere, tmp_path, 80), capture_output=True, text=True, timeout=60,
+                          cwd=REPO)
+    assert done.returncode == 2
+    assert time.monotonic() - started < 20
+    assert f"no Redis answers at {nowhere.split('@')[-1]}" in done.stderr
+    assert "leave out --redis-url" in done.stderr
+    assert not (tmp_path / "logs").exists()  # no service was started
