@@ -92,6 +92,15 @@ RUN printf '%s\n' \
       'exec muzero health --address "127.0.0.1:${port}" --timeout 5 "$@"' \
       > /usr/local/bin/muzero-healthcheck \
     && chmod 0755 /usr/local/bin/muzero-healthcheck
+# Numba compiles the search when a process first runs it, which costs every container of a stack
+# its first tens of seconds at once; one tiny training run here leaves the compiled code in the
+# cache for all of them (a mount over /tmp, as in deploy/k8s/, only hides it: they compile again)
+RUN NUMBA_CACHE_DIR=/tmp/numba-cache MPLCONFIGDIR=/tmp/matplotlib /opt/venv/bin/muzero train cartpole \
+      --steps 1 --quiet --out /tmp/warm-up --set num_simulations=2 --set num_envs=2 --set batch_size=4 \
+      --set unroll_steps=2 --set td_steps=2 --set min_replay_positions=8 --set max_episode_steps=20 \
+      --set eval_episodes=1 \
+    && rm -rf /tmp/warm-up /tmp/matplotlib \
+    && chown -R 10001:10001 /tmp/numba-cache
 ENV PATH=/opt/venv/bin:$PATH \
     MUZERO_BIND=0.0.0.0 \
     MUZERO_CHECKPOINT_DIR=/data/checkpoints \

@@ -1,0 +1,195 @@
+"""A Docker engine for the container tests, and the calls they make on it: Compose, the Docker
+CLI, the stack's own Prometheus (through its published port on 127.0.0.1) and its Redis (through
+`docker exec redis-cli`)."""
+
+from __future__ import annotations
+
+import json
+import os
+import shutil
+import signal
+import subprocess
+import time
+import urllib.parse
+import urllib.request
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TypeVar
+
+from test_deploy_files import compose_binary
+
+REPO = Path(__file__).resolve().parents[1]
+COMPOSE_FILE = REPO / "docker-compose.yml"
+T = TypeVar("T")
+
+
+class NoEngine(RuntimeError):
+    """No Docker engine answers and none can be started here; the message says why."""
+
+
+def docker(*args: str, check: bool = True, timeout: float = 120, **kwargs) -> subprocess.CompletedProcess:
+    result = subprocess.run(["docker", *args], capture_output=True, text=True, timeout=timeout, **kwargs)
+    if check and result.returncode != 0:
+        raise AssertionError(f"docker {' '.join(args)} failed ({result.returncode}): {result.stderr[-3000:]}")
+    return result
+
+
+def engine_answers() -> bool:
+    if shutil.which("docker") is None:
+        return False
+    return docker("version", "--format", "{{.Server.Version}}", check=False, timeout=20).returncode == 0
+
+
+@dataclass
+class Engine:
+    """The engine the tests use: one that already answered, or a dockerd they started (and stop)."""
+    started: subprocess.Popen | None = None
+    log_path: Path | None = None
+
+    @classmethod
+    def obtain(cls, log_dir: Path, wait_s: float = 60) -> Engine:
+        if engine_answers():
+            return cls()
+        if shutil.which("docker") is None or shutil.which("dockerd") is None:
+            raise NoEngine("no Docker engine answers and docker/dockerd are not installed "
+                           "(apt-get install docker.io)")
+        if os.geteuid() != 0:
+            raise NoEngine("no Docker engine answers and starting dockerd needs root")
+        log_path = log_dir / "dockerd.log"
+        with open(log_path, "wb") as log:
+            process = subprocess.Popen(["dockerd"], stdout=log, stderr=subprocess.STDOUT,
+                                       stdin=subprocess.DEVNULL, start_new_session=True)
+        engine = cls(process, log_path)
+        deadline = time.monotonic() + wait_s
+        while time.monotonic() < deadline:
+            if engine_answers():
+                return engine
+            if process.poll() is not None:
+                break
+            time.sleep(1)
+        engine.stop()
+        tail = log_path.read_text(errors="replace")[-1500:]
+        raise NoEngine(f"dockerd did not answer within {wait_s:.0f} s:\n{tail}")
+
+    def stop(self) -> None:
+        if self.started is None or self.started.poll() is not None:
+            return
+        self.started.send_signal(signal.SIGTERM)
+        try:
+            self.started.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            self.started.kill()
+            self.started.wait(timeout=30)
+
+
+def compose_env(extra: dict[str, str]) -> dict[str, str]:
+    """This environment without the stack's own variables (a developer's exports), plus `extra`."""
+    base = {k: v for k, v in os.environ.items()
+            if not k.startswith(("MUZERO_", "GRAFANA_", "PROMETHEUS_", "REDIS_", "COMPOSE_"))}
+    return {**base, **extra}
+
+
+@dataclass
+class ComposeProject:
+    name: str
+    env: dict[str, str]
+    files: list[Path] = field(default_factory=list)  # added to docker-compose.yml, in order
+
+    def run(self, *args: str, check: bool = True, timeout: float = 300) -> subprocess.CompletedProcess:
+        command = [compose_binary(), "-p", self.name, "-f", str(COMPOSE_FILE)]
+        for path in self.files:
+            command += ["-f", str(path)]
+        command += args
+        result = subprocess.run(command, capture_output=True, text=True, env=self.env, timeout=timeout)
+        if check and result.returncode != 0:
+            raise AssertionError(f"compose {' '.join(args)} failed ({result.returncode}):\n"
+                                 f"{result.stdout[-2000:]}\n{result.stderr[-3000:]}")
+        return result
+
+    def containers(self, service: str | None = None) -> list[str]:
+        """Ids of the project's containers (of one service), running or not."""
+        labels = [f"label=com.docker.compose.project={self.name}"]
+        if service:
+            labels.append(f"label=com.docker.compose.service={service}")
+        args = ["ps", "-aq", "--no-trunc"]
+        for label in labels:
+            args += ["--filter", label]
+        return docker(*args).stdout.split()
+
+
+def inspect(ids: Sequence[str]) -> list[dict]:
+    if not ids:
+        return []
+    return json.loads(docker("inspect", *ids).stdout)
+
+
+def health(state: dict) -> str:
+    return (state["State"].get("Health") or {}).get("Status", "none")
+
+
+def container_ip(state: dict, network: str) -> set[str]:
+    """The container's address on one network (the stack's own, where Prometheus looks)."""
+    found = state["NetworkSettings"]["Networks"].get(network) or {}
+    return {found["IPAddress"]} if found.get("IPAddress") else set()
+
+
+def prometheus_query(port: int, expr: str) -> list[dict]:
+    url = f"http://127.0.0.1:{port}/api/v1/query?" + urllib.parse.urlencode({"query": expr})
+    with urllib.request.urlopen(url, timeout=5) as reply:
+        body = json.load(reply)
+    assert body.get("status") == "success", body
+    return body["data"]["result"]
+
+
+def prometheus_value(port: int, expr: str) -> float | None:
+    """The single value of `expr`, or None while Prometheus has no sample (or is not up)."""
+    try:
+        result = prometheus_query(port, expr)
+    except OSError:
+        return None
+    return float(result[0]["value"][1]) if result else None
+
+
+def wait_until(predicate: Callable[[], T | None], timeout: float, what: str, interval: float = 3,
+               problem: Callable[[], str] | None = None) -> T:
+    """`predicate()` once it is truthy; on time-out an AssertionError with `problem()`'s text."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = predicate()
+        if value:
+            return value
+        time.sleep(interval)
+    detail = problem() if problem else ""
+    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}\n{detail}")
+
+
+def redis_cli(container: str, *args: str) -> str:
+    return docker("exec", container, "redis-cli", *args, timeout=30).stdout.strip()
+
+
+# the actor names of the games in Redis, counted: every game hash holds its actor's id
+COUNT_GAMES_BY_ACTOR = """
+local counts = {}
+for _, id in ipairs(redis.call('LRANGE', KEYS[1] .. ':order', 0, -1)) do
+  local actor = redis.call('HGET', KEYS[1] .. ':game:' .. id, 'actor_id')
+  counts[actor] = (counts[actor] or 0) + 1
+end
+local flat = {}
+for actor, n in pairs(counts) do table.insert(flat, actor); table.insert(flat, n) end
+return flat
+"""
+
+
+def games_by_actor(redis_container: str, prefix: str) -> dict[str, int]:
+    reply = redis_cli(redis_container, "EVAL", COUNT_GAMES_BY_ACTOR, "1", prefix).splitlines()
+    return {reply[i]: int(reply[i + 1]) for i in range(0, len(reply) - 1, 2)}
+
+
+def metric_in_container(container: str, port: int, name: str) -> float:
+    """A metric's value read from the container's own /metrics, with the image's Python (so a
+    container Prometheus has not scraped lately is still read as it is now)."""
+    script = ("import sys, urllib.request; text = urllib.request.urlopen("
+              f"'http://127.0.0.1:{port}/metrics', timeout=5).read().decode(); "
+              f"print(sum(float(l.split()[-1]) for l in text.splitlines() if l.startswith('{name} ')))")
+    return float(docker("exec", container, "python", "-c", script, timeout=30).stdout.strip())
