@@ -253,21 +253,25 @@ class ReplayBuffer:
         return keep & (rows != self.final_row[rows] - self.base_id)
 
     # reanalysis ---------------------------------------------------------------------------
-    def pick_for_reanalysis(self, training_step: int, exclude: Collection[int] = ()
-                            ) -> tuple[int, np.ndarray] | None:
+    def pick_for_reanalysis(self, training_step: int, exclude: Collection[int] = (),
+                            window: int | None = None) -> tuple[int, np.ndarray] | None:
         """The game (and its observations) worth refreshing most with weights of `training_step`.
 
         Refreshing a game brings its targets' age (training_step - its stamp) to 0, and the gain
-        lasts until the game is evicted: first in, first out, so the i-th oldest of N games has
-        i more insertions to live. The gain per position searched is age x remaining life; the
+        lasts until the game is evicted: first in, first out from a window of `window` games
+        (default: this buffer's max_games), so with N stored, the i-th oldest has window - N + i
+        more insertions to live. The gain per position searched is age x remaining life; the
         game with the largest one is picked (None when no game's targets are older than the
-        weights). Always picking the oldest stamp instead would pick the game evicted next: its
-        fresh targets would never be sampled. `exclude`: games already being reanalysed."""
+        weights). While the window is filling every game lives long and this is the oldest
+        stamp; once it is full, the oldest stamp is the game evicted next, whose fresh targets
+        would hardly be sampled. `exclude`: games already being reanalysed."""
         if not self.games:
             return None
         ids = np.fromiter(self.games.keys(), np.int64, len(self.games))
         stamps = np.fromiter((e.training_step for e in self.games.values()), np.int64, len(ids))
-        gain = (training_step - stamps) * np.arange(1, len(ids) + 1)
+        capacity = float(self.max_games if window is None else window)
+        life = max(capacity - len(ids), 0.0) + np.arange(1, len(ids) + 1, dtype=np.float64)
+        gain = (training_step - stamps) * life
         if exclude:
             gain[np.isin(ids, np.fromiter(exclude, np.int64, len(exclude)))] = 0
         best = int(np.argmax(gain))

@@ -211,7 +211,9 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             self.newest_step = max(self.newest_step, request.training_step)
             now = time.monotonic()
             self.claims = {g: end for g, end in self.claims.items() if end > now and g in self.buffer.games}
-            picked = self.buffer.pick_for_reanalysis(request.training_step, exclude=self.claims.keys())
+            # the index never evicts by itself (the store does, at replay_buffer_size games)
+            picked = self.buffer.pick_for_reanalysis(request.training_step, exclude=self.claims.keys(),
+                                                     window=self.config.replay_buffer_size)
             if picked is None:
                 return pb.ReanalysisGame(found=False, enabled=True, reason=(
                     f"no stored game has targets older than training step {request.training_step}"))

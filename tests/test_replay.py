@@ -158,7 +158,7 @@ def test_state_round_trip() -> None:
         np.testing.assert_array_equal(x, y)
 
 
-def sampled_target_age(reanalyse: bool, games: int = 2000, window: int = 100) -> float:
+def sampled_target_age(reanalyse: bool, games: int = 2000, window: int = 100, since: int = 300) -> float:
     """Mean age (in 'training steps') of sampled targets: one game of 10 steps is played per
     training step, and reanalysis gets the trainer's budget (a quarter of the search), choosing
     through `pick_for_reanalysis` and counting through `ReanalysisBudget`."""
@@ -177,7 +177,7 @@ def sampled_target_age(reanalyse: bool, games: int = 2000, window: int = 100) ->
             assert rb.update_targets(game_id, np.full((t_len, 2), 0.5, np.float32),
                                      np.zeros(t_len, np.float32), 0.0, training_step=step)
             budget.reanalysed += t_len
-        if step >= 3 * window:
+        if step >= since:
             ages.append(step - rb.sample_batch(64, rng).target_steps.mean())
     assert budget.share() == pytest.approx(0.25 if reanalyse else 0.0, abs=0.01)
     return float(np.mean(ages))
@@ -191,6 +191,14 @@ def test_reanalysis_lowers_the_age_of_sampled_targets() -> None:
     on = sampled_target_age(reanalyse=True)
     assert off == pytest.approx(50, rel=0.1)  # half the window
     assert on < 0.9 * off, (on, off)
+
+
+def test_reanalysis_refreshes_the_oldest_while_the_window_fills() -> None:
+    """Before the window is full nothing is evicted: every game lives as long, and the best pick
+    is the oldest stamp (age x remaining life with the window's free room counted)."""
+    off = sampled_target_age(reanalyse=False, games=400, window=1000, since=0)
+    on = sampled_target_age(reanalyse=True, games=400, window=1000, since=0)
+    assert on < 0.8 * off, (on, off)
 
 
 def test_pick_for_reanalysis_skips_fresh_and_excluded_games() -> None:
