@@ -202,7 +202,7 @@ class EmbeddedTrainer:
                 if batch is None:
                     time.sleep(0.005)
                     continue
-                target_age = float(self.learner.training_step - batch.target_steps.mean())
+                target_age = self.learner.target_age(batch)
                 terms, priorities = self.learner.train_step(batch)
                 if priorities is not None:
                     with self.lock:

@@ -60,6 +60,10 @@ class Learner:
         """The rate of the next step."""
         return self.config.learning_rate(self.step)
 
+    def target_age(self, batch: Batch) -> float:
+        """Mean age of the batch's targets, in training steps of the weights that made them."""
+        return float(self.training_step - batch.target_steps.mean())
+
     def train_step(self, batch: Batch) -> tuple[dict[str, float], np.ndarray | None]:
         """One update; returns the loss terms and the new priorities of the sampled positions."""
         for group in self.optimizer.param_groups:

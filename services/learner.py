@@ -213,7 +213,7 @@ class LearnerService:
             batch = self._next_batch(backoff)
             if batch is None:
                 continue
-            target_age = float(self.learner.training_step - batch.target_steps.mean())
+            target_age = self.learner.target_age(batch)
             terms, priorities = self.learner.train_step(batch)
             if priorities is not None:
                 self.priorities.put(pb.UpdatePrioritiesRequest(

@@ -42,9 +42,6 @@ class ReplayMetrics:
         self.reanalysis_share = Gauge("muzero_replay_reanalysis_share_ratio",
                                       "Share of searched positions that were reanalysis, since start",
                                       registry=registry)
-        self.sampled_target_step = Gauge("muzero_replay_sampled_target_training_step",
-                                         "Mean training step of the targets in the newest batch",
-                                         registry=registry)
         self.redis_up = Gauge("muzero_replay_redis_up", "1 when the last Redis call succeeded",
                               registry=registry)
 

@@ -54,7 +54,6 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.games_added_total = 0
         self.reanalysis = ReanalysisBudget.from_config(config)  # counted from this process's start
         self.claims: dict[int, float] = {}  # game id -> monotonic time its claim ends
-        self.newest_step = 0  # the newest training step seen on a game or a reanalyser
 
     def _empty_index(self) -> ReplayBuffer:
         c = self.config  # the store decides eviction; the index follows it
@@ -143,7 +142,6 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                 self.buffer.add_game(game, game_id=result.game_id)
                 self.limiter.inserted += game.length
                 self.reanalysis.played += game.length
-                self.newest_step = max(self.newest_step, game.training_step)
                 self.metrics.positions_added.inc(game.length)
                 stored += 1
             self.metrics.games_added.inc(stored)
@@ -174,7 +172,6 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             started = time.perf_counter()
             batch = self.buffer.sample_batch(size, self.rng)
             self.limiter.sampled += 1
-            self.metrics.sampled_target_step.set(float(batch.target_steps.mean()))
             self.metrics.batch_build.observe(time.perf_counter() - started)
             self.metrics.batches.inc()
             self._refresh_gauges()
@@ -208,7 +205,6 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             reason = self.reanalysis.block_reason()
             if reason is not None:
                 return pb.ReanalysisGame(found=False, reason=reason, enabled=self.reanalysis.enabled)
-            self.newest_step = max(self.newest_step, request.training_step)
             now = time.monotonic()
             self.claims = {g: end for g, end in self.claims.items() if end > now and g in self.buffer.games}
             # the index never evicts by itself (the store does, at replay_buffer_size games)

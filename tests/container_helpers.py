@@ -17,6 +17,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TypeVar
 
+from service_helpers import wait_for
 from test_deploy_files import compose_binary
 
 REPO = Path(__file__).resolve().parents[1]
@@ -153,15 +154,8 @@ def prometheus_value(port: int, expr: str) -> float | None:
 
 def wait_until(predicate: Callable[[], T | None], timeout: float, what: str, interval: float = 3,
                problem: Callable[[], str] | None = None) -> T:
-    """`predicate()` once it is truthy; on time-out an AssertionError with `problem()`'s text."""
-    deadline = time.monotonic() + timeout
-    while time.monotonic() < deadline:
-        value = predicate()
-        if value:
-            return value
-        time.sleep(interval)
-    detail = problem() if problem else ""
-    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}\n{detail}")
+    """service_helpers.wait_for, polling every few seconds (containers change slowly)."""
+    return wait_for(predicate, timeout, what, interval, problem)
 
 
 def redis_cli(container: str, *args: str) -> str:

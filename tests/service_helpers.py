@@ -38,14 +38,16 @@ TINY = ["num_simulations=8", "num_envs=4", "batch_size=32", "unroll_steps=5", "t
         "max_episode_steps=100", "training_steps=100000"]
 
 
-def wait_for(predicate, timeout: float, what: str, interval: float = 0.2):
+def wait_for(predicate, timeout: float, what: str, interval: float = 0.2, problem=None):
+    """`predicate()` once it is truthy; on time-out an AssertionError, with `problem()`'s text."""
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:
         value = predicate()
         if value:
             return value
         time.sleep(interval)
-    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}")
+    detail = f"\n{problem()}" if problem else ""
+    raise AssertionError(f"timed out after {timeout:.0f} s waiting for {what}{detail}")
 
 
 class RedisServer(LocalRedis):
