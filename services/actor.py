@@ -27,6 +27,7 @@ log = logging.getLogger("muzero.actor")
 
 MAX_PENDING_GAMES = 64
 DRAIN_TIMEOUT_S = 10.0
+SUMMARY_PREFIX = "actor summary: "
 
 
 class ActorService:
@@ -42,6 +43,8 @@ class ActorService:
         self.pending: queue.Queue[pb.Game | None] = queue.Queue(maxsize=MAX_PENDING_GAMES)
         self.push_done = threading.Event()
         self.fatal: str | None = None
+        self.pushed = 0  # acknowledged by replay
+        self.unacknowledged = 0  # finished, given up on at shutdown
 
     def _push(self) -> None:
         """Sends finished games one request at a time, retrying until replay acknowledges."""
@@ -52,6 +55,7 @@ class ActorService:
                 try:
                     self.replay.AddGames(request, timeout=30, wait_for_ready=True)
                     self.metrics.pushed.inc()
+                    self.pushed += 1
                     backoff.reset()
                     break
                 except grpc.RpcError as exc:
@@ -62,6 +66,7 @@ class ActorService:
                         break
                     if code in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
                         self.fatal = f"replay refuses this actor ({code.name}): {exc.details()}"
+                        self.unacknowledged = self.pending.qsize() + 1
                         log.error("%s", self.fatal)
                         self.stop.set()
                         self.push_done.set()
@@ -69,8 +74,9 @@ class ActorService:
                     if code != grpc.StatusCode.RESOURCE_EXHAUSTED:  # that one is the rate limiter
                         log.warning("replay unavailable (%s): retrying game %s", code.name, game.game_key)
                     if self.stop.is_set() and time.monotonic() > self._drain_deadline:
-                        log.warning("giving up on %d unacknowledged games at shutdown",
-                                    self.pending.qsize() + 1)
+                        # the None marker is queued last: it is not a game
+                        self.unacknowledged = self.pending.qsize()
+                        log.warning("giving up on %d unacknowledged games at shutdown", self.unacknowledged)
                         self.push_done.set()
                         return
                     backoff.wait()
@@ -113,6 +119,9 @@ class ActorService:
         self.pending.put(None)
         self.push_done.wait(DRAIN_TIMEOUT_S + 5)
         play.close()
+        # one line in a fixed form: `muzero up` repeats it in its final summary
+        log.info("%s%s pushed=%d unacknowledged=%d dropped_unfinished=%d", SUMMARY_PREFIX,
+                 self.settings.actor_id, self.pushed, self.unacknowledged, in_progress)
 
     def _enqueue(self, game: GameRecord, version: int) -> None:
         message = encode_game(game, game_key=uuid.uuid4().hex, actor_id=self.settings.actor_id,
