@@ -18,6 +18,7 @@ import torch
 from muzero_core.checkpoint import load_latest, save_checkpoint
 from muzero_core.learner import Learner
 from services.context import ServiceContext
+from services.game_validation import GameRejected, check_batch
 from services.metrics import LOSS_TERMS, LearnerMetrics
 from services.runtime import Backoff
 from services.wire import muzero_pb2 as pb
@@ -103,6 +104,7 @@ class LearnerService:
         self.publish()  # the first weights (and the gauges) are there before serving starts
         self.priorities: queue.Queue[pb.UpdatePrioritiesRequest | None] = queue.Queue(maxsize=64)
         self.started = time.time()
+        self.skipped: dict[str, int] = {}  # batches not trained on, by reason
         ctx.settings.out_dir.mkdir(parents=True, exist_ok=True)
 
     def _read_reserved(self) -> int:
@@ -189,15 +191,26 @@ class LearnerService:
             self.metrics.waiting.inc()
             backoff.wait(self.runtime.stop_event)
             return None
-        backoff.reset()
-        if not reply.ready:
+        if not reply.ready:  # replay waited max_wait_s: no backoff needed
             self.metrics.waiting.inc()
             return None
         try:
-            return decode_batch(reply.batch)
-        except WireError as exc:
-            log.error("malformed batch from replay: %s", exc)
+            batch = decode_batch(reply.batch)
+            check_batch(batch)
+            backoff.reset()  # only once a batch is usable: a malformed one is no sign of health
+            return batch
+        except (WireError, GameRejected) as exc:
+            self._skip_batch("malformed", exc)
+            backoff.wait(self.runtime.stop_event)  # the next one may well be the same
             return None
+
+    def _skip_batch(self, reason: str, exc: Exception) -> None:
+        """A batch the learner cannot train on is skipped, counted, and logged at its first time
+        (and every 1000th) rather than killing the learner at every restart."""
+        self.metrics.skipped_batches.labels(reason=reason).inc()
+        self.skipped[reason] = skipped = self.skipped.get(reason, 0) + 1
+        if skipped == 1 or skipped % 1000 == 0:
+            log.error("skipped %d batch(es) so far (%s): %s", skipped, reason, exc)
 
     def run(self) -> None:
         c = self.config
@@ -214,7 +227,11 @@ class LearnerService:
             if batch is None:
                 continue
             target_age = self.learner.target_age(batch)
-            terms, priorities = self.learner.train_step(batch)
+            try:
+                terms, priorities = self.learner.train_step(batch)
+            except FloatingPointError as exc:  # raised before the update: the weights are unchanged
+                self._skip_batch("non_finite_loss", exc)
+                continue
             if priorities is not None:
                 self.priorities.put(pb.UpdatePrioritiesRequest(
                     fingerprint=self.fingerprint, position_ids=encode_array(batch.position_ids),

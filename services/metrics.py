@@ -44,6 +44,12 @@ class ReplayMetrics:
                                       registry=registry)
         self.redis_up = Gauge("muzero_replay_redis_up", "1 when the last Redis call succeeded",
                               registry=registry)
+        self.skipped_stored = Counter("muzero_replay_skipped_stored_games_total",
+                                      "Games in Redis left out of the index: values the learner "
+                                      "cannot train on", registry=registry)
+        self.refused_targets = Counter("muzero_replay_refused_reanalysis_total",
+                                       "Games no longer handed to reanalysis: their results were unusable",
+                                       registry=registry)
 
 
 class LearnerMetrics:
@@ -66,6 +72,9 @@ class LearnerMetrics:
                                 registry=registry)
         self.waiting = Counter("muzero_learner_batch_waits_total",
                                "Times no batch was ready (rate limiter or replay away)", registry=registry)
+        self.skipped_batches = Counter("muzero_learner_skipped_batches_total",
+                                       "Batches not trained on: malformed, or a non-finite loss",
+                                       ["reason"], registry=registry)
 
 
 class ActorMetrics:

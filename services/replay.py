@@ -16,10 +16,17 @@ import time
 import grpc
 import numpy as np
 
-from muzero_core.game import initial_priorities
 from muzero_core.rate_limiter import RateLimiter
 from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
+from services.game_validation import (
+    GameLimits,
+    GameRejected,
+    check_game,
+    check_game_message,
+    check_targets,
+    checked_priorities,
+)
 from services.metrics import ReplayMetrics
 from services.replay_store import TARGETS_STALE, TARGETS_UPDATED, RedisReplayStore, StoreUnavailable
 from services.wire import muzero_pb2 as pb
@@ -36,8 +43,10 @@ CLAIM_S = 60.0  # a game handed to a reanalyser is not handed to another for thi
 
 class ReplayServicer(pb_grpc.ReplayServicer):
     def __init__(self, config, fingerprint: pb.ConfigFingerprint, store: RedisReplayStore,
-                 metrics: ReplayMetrics, insert_wait_s: float = 10.0) -> None:
+                 metrics: ReplayMetrics, insert_wait_s: float = 10.0,
+                 limits: GameLimits | None = None) -> None:
         self.config = config
+        self.limits = limits or GameLimits.from_config(config)
         self.fingerprint = fingerprint
         self.obs_dim = int(fingerprint.observation_shape[0])
         self.action_count = int(fingerprint.action_count)
@@ -54,6 +63,8 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.games_added_total = 0
         self.reanalysis = ReanalysisBudget.from_config(config)  # counted from this process's start
         self.claims: dict[int, float] = {}  # game id -> monotonic time its claim ends
+        self.skipped_stored: set[int] = set()  # stored games the index refused (logged once each)
+        self.unreanalysable: set[int] = set()  # games whose reanalysis came back unusable
 
     def _empty_index(self) -> ReplayBuffer:
         c = self.config  # the store decides eviction; the index follows it
@@ -71,8 +82,12 @@ class ReplayServicer(pb_grpc.ReplayServicer):
 
     def _rebuild_locked(self) -> None:
         index = self._empty_index()
-        for game_id, game in self.store.load():
-            index.add_game(game, game_id=game_id)
+        for game_id, game in self.store.load(on_undecodable=self._skip_stored):
+            try:
+                check_game(game, self.limits)
+                index.add_game(game, game_id=game_id)  # validates before it changes anything
+            except ValueError as exc:
+                self._skip_stored(game_id, exc)
         self.buffer = index
         self.needs_rebuild = False
         self._refresh_gauges()
@@ -87,6 +102,15 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             log.info("index reloaded from Redis after a failed write: %d games", self.buffer.num_games)
         except StoreUnavailable as exc:
             self._unavailable(context, exc)
+    def _skip_stored(self, game_id: int, exc: Exception) -> None:
+        """A game in Redis the learner cannot train on (written before these checks, or by hand):
+        left out of the index, so that one bad game cannot stop the replay at every start."""
+        if game_id in self.skipped_stored:
+            return
+        self.skipped_stored.add(game_id)
+        self.metrics.skipped_stored.inc()
+        log.error("stored game %d left out of the index: %s", game_id, exc)
+
     def _refresh_gauges(self) -> None:
         self.metrics.games.set(self.buffer.num_games)
         self.metrics.positions.set(self.buffer.num_positions)
@@ -107,13 +131,15 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self._check(request, context)
         games = []
         for i, message in enumerate(request.games):
-            try:
+            try:  # every check before anything is written
+                check_game_message(message, self.limits)
                 game = decode_game(message, self.obs_dim, self.action_count)
-            except WireError as exc:
+                check_game(game, self.limits)
+                # stored with the game, so that a rebuilt index samples as this one does
+                game.priorities = checked_priorities(game, self.config.td_steps, self.config.discount)
+            except (WireError, GameRejected) as exc:
                 self.metrics.rejected.inc()
                 context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"games[{i}]: {exc}")
-            # stored with the game, so that a rebuilt index samples as this one does
-            game.priorities = initial_priorities(game, self.config.td_steps, self.config.discount)
             games.append((message.game_key, game, message.actor_id, int(message.weights_version)))
         if len({key for key, *_ in games}) != len(games):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, "two games in one request share a game_key")
@@ -139,7 +165,11 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                 if not result.stored:
                     duplicates += 1
                     continue
-                self.buffer.add_game(game, game_id=result.game_id)
+                try:
+                    self.buffer.add_game(game, game_id=result.game_id)
+                except ValueError as exc:  # checked above, so a bug: Redis decides at the next use
+                    log.exception("game %d stored but not indexed: %s", result.game_id, exc)
+                    self.needs_rebuild = True
                 self.limiter.inserted += game.length
                 self.reanalysis.played += game.length
                 self.metrics.positions_added.inc(game.length)
@@ -207,8 +237,10 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                 return pb.ReanalysisGame(found=False, reason=reason, enabled=self.reanalysis.enabled)
             now = time.monotonic()
             self.claims = {g: end for g, end in self.claims.items() if end > now and g in self.buffer.games}
+            self.unreanalysable &= self.buffer.games.keys()
             # the index never evicts by itself (the store does, at replay_buffer_size games)
-            picked = self.buffer.pick_for_reanalysis(request.training_step, exclude=self.claims.keys(),
+            picked = self.buffer.pick_for_reanalysis(request.training_step,
+                                                     exclude=self.claims.keys() | self.unreanalysable,
                                                      window=self.config.replay_buffer_size)
             if picked is None:
                 return pb.ReanalysisGame(found=False, enabled=True, reason=(
@@ -234,10 +266,10 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         try:
             policies = decode_array(request.policies, "policies", "float32", (t, self.action_count), True)
             values = decode_array(request.root_values, "root_values", "float32", (t,), True)
-        except WireError as exc:
+            check_targets(policies, values, request.bootstrap_value)
+        except (WireError, GameRejected) as exc:
+            self._refuse_reanalysis(request.game_id, exc)
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"game {request.game_id}: {exc}")
-        if not np.isfinite(request.bootstrap_value):
-            context.abort(grpc.StatusCode.INVALID_ARGUMENT, "bootstrap_value: not finite")
         with self.lock:
             self.claims.pop(request.game_id, None)
             try:
@@ -252,6 +284,17 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             elif outcome == TARGETS_STALE:
                 self.metrics.stale_targets.inc()
         return pb.UpdateTargetsResponse(updated=kept, stale=outcome == TARGETS_STALE)
+
+    def _refuse_reanalysis(self, game_id: int, exc: Exception) -> None:
+        """Targets that cannot be stored: the game is not handed out again, so that a game the
+        reanalyser cannot search (or a broken reanalyser) does not loop on it forever."""
+        with self.lock:
+            self.claims.pop(game_id, None)
+            if game_id in self.unreanalysable:
+                return
+            self.unreanalysable.add(game_id)
+        self.metrics.refused_targets.inc()
+        log.error("reanalysis of game %d refused, not handed out again: %s", game_id, exc)
 
     def GetStats(self, request, context):
         with self.lock:

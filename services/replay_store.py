@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 import logging
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
 import numpy as np
@@ -146,8 +146,10 @@ class RedisReplayStore:
     def game_ids(self) -> list[int]:
         return [int(x) for x in self._call(self.client.lrange, self._key("order"), 0, -1)]
 
-    def load(self, chunk: int = 256) -> Iterator[tuple[int, GameRecord]]:
-        """Every stored game, oldest first, with its stored priorities."""
+    def load(self, chunk: int = 256, on_undecodable: Callable[[int, Exception], None] | None = None
+             ) -> Iterator[tuple[int, GameRecord]]:
+        """Every stored game, oldest first, with its stored priorities. A game whose fields do not
+        decode is passed to `on_undecodable` and skipped (raised without one)."""
         ids = self.game_ids()
         for start in range(0, len(ids), chunk):
             part = ids[start:start + chunk]
@@ -159,7 +161,14 @@ class RedisReplayStore:
             for gid, fields, prio in zip(part, replies[::2], replies[1::2]):
                 if not fields:  # evicted between LRANGE and HGETALL
                     continue
-                yield gid, self._decode(fields, prio)
+                try:
+                    game = self._decode(fields, prio)
+                except (KeyError, ValueError) as exc:
+                    if on_undecodable is None:
+                        raise
+                    on_undecodable(gid, exc)
+                    continue
+                yield gid, game
 
     def _decode(self, f: dict[bytes, bytes], prio: bytes | None) -> GameRecord:
         t = int(f[b"length"])

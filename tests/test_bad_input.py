@@ -17,7 +17,7 @@ from services.learner import ParametersServicer
 from services.runtime import Security, ServiceRuntime, connect
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
-from services.wire.codec import encode_array, encode_game
+from services.wire.codec import WireError, decode_array, encode_array, encode_game
 from services.wire.fingerprint import make_fingerprint
 
 
@@ -163,3 +163,19 @@ def test_weights_requests_from_a_different_run_are_refused() -> None:
     finally:
         channel.close()
         runtime.stop(0.5)
+
+
+def test_a_shape_whose_product_wraps_int64_is_refused(replay) -> None:
+    rng = np.random.default_rng(6)
+    # int64 products 0, 0, -2: they used to pass the byte count check and fail in numpy (UNKNOWN)
+    for shape in ([2 ** 62, 4], [2 ** 32, 2 ** 32], [2 ** 63 - 1, 2, 2]):
+        with pytest.raises(WireError, match=f"x: {np.prod(shape, dtype=object)} elements is more than"):
+            decode_array(pb.Tensor(dtype="float32", shape=shape, data=b""), "x", "float32",
+                         (None,) * len(shape))
+    message = game_message(rng)
+    message.observations.CopyFrom(pb.Tensor(dtype="float32", shape=[2 ** 62, 4], data=b""))
+    refused(add(replay, message), grpc.StatusCode.INVALID_ARGUMENT, "games[0]: observations: ")
+    message = game_message(rng)
+    message.policies.CopyFrom(pb.Tensor(dtype="float32", shape=[1] * 9, data=b"\0" * 4))
+    refused(add(replay, message), grpc.StatusCode.INVALID_ARGUMENT, "policies: 9 dimensions")
+    nothing_stored(replay)

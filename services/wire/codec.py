@@ -6,6 +6,7 @@ Nothing here unpickles: bytes become arrays only through numpy.frombuffer."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 
 import numpy as np
@@ -17,6 +18,7 @@ from services.wire import muzero_pb2 as pb
 
 ALLOWED_DTYPES = {"float32", "float64", "int64", "int32", "uint8", "bool"}
 MAX_ELEMENTS = 1 << 26
+MAX_DIMENSIONS = 8
 
 
 class WireError(ValueError):
@@ -39,9 +41,11 @@ def decode_array(tensor: pb.Tensor, field: str, dtype: str | None = None,
     if dtype is not None and tensor.dtype != dtype:
         raise WireError(f"{field}: dtype must be {dtype}, got {tensor.dtype}")
     dims = tuple(int(d) for d in tensor.shape)
+    if len(dims) > MAX_DIMENSIONS:
+        raise WireError(f"{field}: {len(dims)} dimensions, the limit is {MAX_DIMENSIONS}")
     if any(d < 0 for d in dims):
         raise WireError(f"{field}: negative dimension in shape {list(dims)}")
-    count = int(np.prod(dims, dtype=np.int64)) if dims else 1
+    count = math.prod(dims)  # Python ints: an int64 product wraps ([2**62, 4] gives 0)
     if count > MAX_ELEMENTS:
         raise WireError(f"{field}: {count} elements is more than the limit {MAX_ELEMENTS}")
     item = np.dtype(tensor.dtype).newbyteorder("<")
