@@ -12,6 +12,7 @@ import math
 from dataclasses import dataclass
 from pathlib import Path
 
+from muzero_core import csv_rows
 from muzero_core.config import ConfigError, MuZeroConfig
 
 SAMPLES = 1000
@@ -107,7 +108,7 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
 def _write_csv(path: Path, rows: list[dict], first: list[str]) -> None:
     keys = first + [k for k in rows[0] if k not in first]
     with open(path, "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=keys)
+        writer = csv_rows.dict_writer(f, keys)
         writer.writeheader()
         writer.writerows(rows)
 

@@ -7,7 +7,6 @@ evaluator thread plays greedy episodes with each weights snapshot it is handed."
 
 from __future__ import annotations
 
-import csv
 import logging
 import queue
 import threading
@@ -20,9 +19,10 @@ import torch
 from tqdm import tqdm
 
 from muzero_cli.reward_plot import plot_rewards
-from muzero_cli.run_info import run_info
+from muzero_cli.run_info import RUN_INFO_KEY, write_run_config
+from muzero_core import csv_rows
 from muzero_core.checkpoint import load_latest, save_checkpoint
-from muzero_core.config import MuZeroConfig, from_dict, read_yaml, save_config
+from muzero_core.config import MuZeroConfig, from_dict, read_yaml
 from muzero_core.inference import InferenceWeights
 from muzero_core.learner import Learner
 from muzero_core.loss import TERMS
@@ -39,7 +39,6 @@ METRICS_HEADER = ["step", "training_step", "wall_s", "lr", "total", *TERMS, "env
                   "replay_positions", "reanalysed_games", "reanalysis_share", "target_age",
                   "steps_per_s"]
 LOG_INTERVAL = 10
-RUN_INFO_KEY = "run_info"
 
 
 @dataclass
@@ -75,16 +74,14 @@ class EmbeddedTrainer:
         self.lock = threading.Lock()
         self.start_env_steps = 0
         self.wall_offset = 0.0
+        write_run_config(config, self.out, resumed=resume)
         if resume:
             self._resume()
-            saved = read_yaml(self.out / "config.yaml")
-            save_config(config, self.out / "config.yaml", {RUN_INFO_KEY: saved.get(RUN_INFO_KEY)})
         else:
-            save_config(config, self.out / "config.yaml", {RUN_INFO_KEY: run_info(config.seed)})
-            _write_header(self.out / "eval.csv", ["training_step", "reward"])
-            _write_header(self.out / "eval_details.csv",
+            csv_rows.write_rows(self.out / "eval.csv", ["training_step", "reward"])
+            csv_rows.write_rows(self.out / "eval_details.csv",
                           ["training_step", "wall_s", "mean", "min", "max", "episodes"])
-            _write_header(self.out / "metrics.csv", METRICS_HEADER)
+            csv_rows.write_rows(self.out / "metrics.csv", METRICS_HEADER)
         self.shared = _Shared(self.learner.export(), self.learner.training_step,
                               env_steps=self.start_env_steps)
         self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
@@ -154,8 +151,8 @@ class EmbeddedTrainer:
                                    seed=10_000 + training_step)
                 mean = float(np.mean(rewards))
                 wall = self._wall()
-                _append(self.out / "eval.csv", [training_step, mean])
-                _append(self.out / "eval_details.csv", [training_step, round(wall, 2), mean,
+                csv_rows.append_row(self.out / "eval.csv", [training_step, mean])
+                csv_rows.append_row(self.out / "eval_details.csv", [training_step, round(wall, 2), mean,
                                                          min(rewards), max(rewards), len(rewards)])
                 self.last_eval = mean
                 self.best_eval = mean if self.best_eval is None else max(self.best_eval, mean)
@@ -252,14 +249,6 @@ class EmbeddedTrainer:
                *[terms.get(t, "") for t in TERMS], self.shared.env_steps, games, positions,
                self.shared.reanalysed_games, round(self.shared.reanalysis_share, 4),
                round(target_age, 1), round(rate, 2)]
-        _append(self.out / "metrics.csv", row)
+        csv_rows.append_row(self.out / "metrics.csv", row)
 
 
-def _write_header(path: Path, header: list[str]) -> None:
-    with open(path, "w", newline="") as f:
-        csv.writer(f).writerow(header)
-
-
-def _append(path: Path, row: list) -> None:
-    with open(path, "a", newline="") as f:
-        csv.writer(f).writerow(row)

@@ -14,7 +14,6 @@ collected into the paper's results layout (see experiments/layout.py) and `muzer
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 import os
 import shutil
@@ -31,6 +30,7 @@ from tqdm import tqdm
 
 from muzero_cli.experiments.grid import RunSpec, experiment_presets, read_grid, resolve_runs
 from muzero_cli.experiments.layout import read_curve, write_curve_set
+from muzero_core import csv_rows
 from muzero_core.checkpoint import list_checkpoints
 from muzero_core.config import ConfigError, save_config
 
@@ -294,7 +294,7 @@ def _write_plan(out: Path, grid_source: str, specs: list[RunSpec], args: argpars
 def _write_status(out: Path, specs: list[RunSpec], outcome: GridOutcome) -> None:
     failed = {s.key: why for s, why in outcome.failed}
     with open(out / "status.csv", "w", newline="") as f:
-        writer = csv.writer(f)
+        writer = csv_rows.writer(f)
         writer.writerow(["variant", "group", "env", "weight", "seed", "status", "run_dir"])
         for s in specs:
             status = ("failed: " + failed[s.key] if s.key in failed
@@ -352,7 +352,7 @@ def _append_timing(out: Path, args: argparse.Namespace, summary: dict[str, Any])
     path = out / "timings.csv"
     new = not path.exists()
     with open(path, "a", newline="") as f:
-        writer = csv.writer(f)
+        writer = csv_rows.writer(f)
         if new:
             writer.writerow(["finished_at", "grid", "jobs", "cores", "runs", "trained", "skipped",
                              "failed", "interrupted", "wall_s"])

@@ -60,10 +60,10 @@ def _serve(args: argparse.Namespace) -> int:
 
 
 def _up(args: argparse.Namespace) -> int:
-    from services.launcher import run_up
+    from muzero_cli.up_command import run_up
 
     return run_up(args.config, args.actors, Path(args.out), args.redis_url, args.redis_prefix,
-                  list(args.set))
+                  list(args.set), show_progress=not args.quiet)
 
 
 def _health(args: argparse.Namespace) -> int:
@@ -111,8 +111,11 @@ def build_parser() -> argparse.ArgumentParser:
     up = sub.add_parser(
         "up", help="start every service as local processes on loopback",
         description="Starts replay, learner, evaluator, reanalyze and N actors on this machine "
-        "(each its own process, talking gRPC over loopback) and stops them all on Ctrl-C, or "
-        "when the last training step has been evaluated. Logs, checkpoints and eval.csv go to --out.")
+        "(each its own process, talking gRPC over loopback) and stops them all on Ctrl-C (actors "
+        "first, pushing their finished games), or when the last training step has been evaluated. "
+        "Shows a progress bar built from the services' /metrics and a line when a service's health "
+        "changes. The --out folder gets what `muzero train` writes (config.yaml, eval.csv, "
+        "reward.png, checkpoints/) plus logs/ and services.json (for `muzero status --out`).")
     up.add_argument("config", help=f"a preset ({', '.join(PRESETS)}) or a YAML file")
     up.add_argument("--actors", type=int, default=2, help="number of actor processes (default 2)")
     up.add_argument("--redis-url", default=None,
@@ -123,6 +126,7 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument("--redis-prefix", default="muzero", help="key prefix of this run in Redis")
     up.add_argument("--out", default="runs/up", help="logs, checkpoints and eval.csv (default runs/up)")
     up.add_argument("--set", action="append", default=[], metavar="KEY=VALUE", help="config override")
+    up.add_argument("--quiet", action="store_true", help="no progress bar (log lines only)")
     up.set_defaults(func=_up)
 
     health = sub.add_parser(
@@ -134,7 +138,19 @@ def build_parser() -> argparse.ArgumentParser:
     health.add_argument("--tls-ca", default=None, help="PEM certificates to trust when the service uses TLS")
     health.set_defaults(func=_health)
 
-    from muzero_cli import diagnose_command, experiment_command, images_command, report_command
+    from muzero_cli import (
+        diagnose_command,
+        experiment_command,
+        images_command,
+        report_command,
+        status_command,
+    )
+
+    status = sub.add_parser(
+        "status", help="health and rates of every service of a running system, as a table",
+        description=status_command.DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    status_command.add_arguments(status)
+    status.set_defaults(func=status_command.run)
 
     experiment = sub.add_parser(
         "experiment", help="a grid of variants x seeds of `muzero train` runs, in parallel",

@@ -8,7 +8,11 @@ agents, each curve the mean over seeds with a band of +-1 std across seeds. And,
 environment saturates the final window (every variant at CartPole's 500), a learning-speed table:
 each seed's mean reward over its whole curve (the area under it per evaluation) and the first
 training step at which it reached a threshold reward. Writes report.md, table.csv, speed.csv and
-figures/*.png into --out (default RESULTS_DIR)."""
+figures/*.png into --out (default RESULTS_DIR).
+
+Run folders (of `muzero train` or `muzero up`: config.yaml and eval.csv) can be given instead of a
+results folder: each is one seed of the paper's variant its config is, so runs of one variant
+pool as seeds."""
 
 from __future__ import annotations
 
@@ -20,10 +24,12 @@ from pathlib import Path
 
 import numpy as np
 
-from muzero_cli.experiments.grid import markdown_label, plot_label
+from muzero_cli.experiments.grid import markdown_label, paper_label, plot_label
 from muzero_cli.experiments.layout import Curve, CurveSet, find_curve_sets, read_curve, seed_statistics
+from muzero_cli.run_info import RUN_INFO_KEY
 from muzero_cli.statistics import permutation_p_value
-from muzero_core.config import ConfigError
+from muzero_core import csv_rows
+from muzero_core.config import ConfigError, MuZeroConfig, from_dict, read_yaml
 
 WINDOW = 500
 
@@ -55,9 +61,11 @@ THRESHOLDS = {"CartPole-v1": 475.0, "LunarLander-v2": 0.0, "LunarLander-v3": 0.0
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("results", help="a results folder: <variant>/<env>/lr<weight>.csv "
-                        "(with lr<weight>/seed<S>.csv per seed), as `muzero experiment` writes")
-    parser.add_argument("--out", help="where report.md, table.csv and figures/ go (default RESULTS)")
+    parser.add_argument("results", nargs="+", help="a results folder: <variant>/<env>/lr<weight>.csv "
+                        "(with lr<weight>/seed<S>.csv per seed), as `muzero experiment` writes; or "
+                        "run folders of `muzero train` / `muzero up` (config.yaml and eval.csv)")
+    parser.add_argument("--out", help="where report.md, table.csv and figures/ go (default RESULTS, "
+                        "or RUN_DIR/report for one run folder; needed for several)")
     parser.add_argument("--window", type=int, default=WINDOW,
                         help=f"the table pools rewards of the final N training steps (default {WINDOW})")
     parser.add_argument("--threshold", action="append", default=[], metavar="ENV=REWARD",
@@ -129,6 +137,56 @@ def parse_thresholds(specs: list[str]) -> dict[str, float]:
     return thresholds
 
 
+def is_run_folder(path: Path) -> bool:
+    return (path / "config.yaml").is_file() and (path / "eval.csv").is_file()
+
+
+def paper_key(config: MuZeroConfig) -> Key:
+    """Where the paper's layout puts a config's variant: (group, weight tag)."""
+    w_g, w_c = config.reconstruction_weight, config.consistency_weight
+    if w_g == w_c:
+        group = "default" if w_g == 0 else "pretrained" if config.pretrain_steps else "hybrid"
+        return group, f"{w_g:.1f}"
+    if w_c == 0:
+        return "reconstruction", f"{w_g:.1f}"
+    if w_g == 0:
+        return "consistency", f"{w_c:.1f}"
+    return f"g{w_g:g}-c{w_c:g}", "1.0"
+
+
+def _run_wall(run_dir: Path) -> float | None:
+    """The trainer's clock at its last evaluation (`muzero train` writes it; `muzero up` does not)."""
+    path = run_dir / "eval_details.csv"
+    if not path.is_file():
+        return None
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return float(rows[-1]["wall_s"]) if rows and rows[-1].get("wall_s") else None
+
+
+def curve_sets_of_runs(run_dirs: list[Path]) -> list[CurveSet]:
+    """Run folders as the layout's curve sets: runs of one variant and environment are its seeds."""
+    found: dict[tuple[str, str, str], CurveSet] = {}
+    for run_dir in run_dirs:
+        if not is_run_folder(run_dir):
+            raise ConfigError(f"{run_dir}: neither a results folder nor a run folder (config.yaml and "
+                              "eval.csv)")
+        values = read_yaml(run_dir / "config.yaml")
+        values.pop(RUN_INFO_KEY, None)
+        config = from_dict(values)
+        group, tag = paper_key(config)
+        item = found.setdefault((group, config.env_id, tag), CurveSet(
+            group, config.env_id, tag, run_dir / "eval.csv",
+            meta={"label": paper_label(config), "runs": [], "training_steps": config.training_steps,
+                  "pretrain_steps": config.pretrain_steps}))
+        seed = config.seed
+        while seed in item.seeds:  # two runs with one seed: both count
+            seed += 1_000_000
+        item.seeds[seed] = read_curve(run_dir / "eval.csv")
+        item.meta["runs"].append({"seed": config.seed, "run_dir": str(run_dir), "wall_s": _run_wall(run_dir)})
+    return list(found.values())
+
+
 def _curves_of(item: CurveSet) -> list[Curve]:
     """The seeds' curves; a results folder with only the mean file counts as one curve."""
     return list(item.seeds.values()) or [read_curve(item.mean_path)]
@@ -154,16 +212,21 @@ def _env_order(env: str) -> tuple[int, str]:
 
 # figures -----------------------------------------------------------------------------------------
 def _figure_plan(items: dict[tuple[str, str, str], CurveSet]) -> list[tuple[str, str, list[Key]]]:
-    """The paper's four figures (with any other weights of their group), then one per other group."""
+    """The paper's four figures (with any other weights of their group), then one per other group.
+    A figure is drawn only when its own group has runs: no pretraining figure without pre runs."""
     keys = {(g, t) for g, _, t in items}
     plans = []
     for name, title, curves in FIGURES:
+        if not any(k[0] == name for k in keys):
+            continue
         extra = sorted((k for k in keys if k[0] == name and k not in curves), key=_order)
         plans.append((name, title, curves + extra))
     paper_groups = {name for name, _, _ in FIGURES} | {DEFAULT[0]}
     for group in sorted({g for g, _ in keys} - paper_groups):
         curves = sorted((k for k in keys if k[0] == group), key=_order)
         plans.append((group, f"{group} against MuZero", [DEFAULT, *curves]))
+    if not plans:  # MuZero alone (one run folder, say): its own curve
+        plans.append(("curves", "Evaluation reward", sorted(keys, key=_order)))
     return plans
 
 
@@ -237,7 +300,7 @@ def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key],
     p_values = {(g, e, t): permutation_p_value(muzero[e].seed_means, v.seed_means)
                 for (g, e, t), v in speed.items() if (g, t) != DEFAULT and e in muzero}
     with open(out / "speed.csv", "w", newline="") as f:
-        writer = csv.writer(f)
+        writer = csv_rows.writer(f)
         writer.writerow(["variant", "group", "weight", "env", "curve_mean", "curve_std", "threshold",
                          "reached", "seeds", "median_first_step", "p_above_muzero"])
         for (g, e, t), v in speed.items():
@@ -271,9 +334,14 @@ def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key],
     return lines + [""]
 
 
-def write_report(results: Path, out: Path, window: int = WINDOW,
+def write_report(results: Path | list[Path], out: Path, window: int = WINDOW,
                  thresholds: dict[str, float] | None = None) -> Path:
-    found = find_curve_sets(results)
+    """From a results folder, or from run folders (a list)."""
+    if isinstance(results, list):
+        found = curve_sets_of_runs(results)
+        results = results[0] if len(results) == 1 else Path(" ".join(map(str, results)))
+    else:
+        found = find_curve_sets(results)
     if not found:
         raise ConfigError(f"{results}: no <variant>/<env>/lr<weight>.csv files (is it a results folder?)")
     items = {(i.group, i.env, i.tag): i for i in found}
@@ -283,7 +351,7 @@ def write_report(results: Path, out: Path, window: int = WINDOW,
     out.mkdir(parents=True, exist_ok=True)
 
     with open(out / "table.csv", "w", newline="") as f:
-        writer = csv.writer(f)
+        writer = csv_rows.writer(f)
         writer.writerow(["variant", "group", "weight", "env", "mean", "std", "values", "seeds",
                          "final_step", "seed_mean_std"])
         for g, t in keys:
@@ -329,8 +397,14 @@ def write_report(results: Path, out: Path, window: int = WINDOW,
 
 
 def run(args: argparse.Namespace) -> int:
-    results = Path(args.results)
-    path = write_report(results, Path(args.out) if args.out else results, args.window,
-                        parse_thresholds(args.threshold))
+    folders = [Path(r) for r in args.results]
+    thresholds = parse_thresholds(args.threshold)
+    if len(folders) == 1 and not is_run_folder(folders[0]):
+        path = write_report(folders[0], Path(args.out) if args.out else folders[0], args.window, thresholds)
+    else:
+        if args.out is None and len(folders) > 1:
+            raise ConfigError("several run folders: say where the report goes with --out")
+        out = Path(args.out) if args.out else folders[0] / "report"
+        path = write_report(folders, out, args.window, thresholds)
     print(path)
     return 0

@@ -11,6 +11,7 @@ import time
 
 import numpy as np
 
+from muzero_core import csv_rows
 from muzero_core.self_play import evaluate
 from services.context import ServiceContext
 from services.metrics import EvaluatorMetrics
@@ -47,8 +48,7 @@ class EvaluatorService:
 
     def _last_evaluated_step(self) -> int | None:
         if not self.csv_path.exists():
-            with open(self.csv_path, "w", newline="") as f:
-                csv.writer(f).writerow(["training_step", "reward"])
+            csv_rows.write_rows(self.csv_path, ["training_step", "reward"])
             return None
         with open(self.csv_path) as f:
             steps = [int(float(r["training_step"])) for r in csv.DictReader(f)]
@@ -75,8 +75,7 @@ class EvaluatorService:
             rewards = evaluate(c, snapshot.weights, c.eval_episodes, seed=10_000 + snapshot.training_step)
             mean = float(np.mean(rewards))
             last = snapshot.training_step
-            with open(self.csv_path, "a", newline="") as f:
-                csv.writer(f).writerow([last, mean])
+            csv_rows.append_row(self.csv_path, [last, mean])
             self.metrics.reward.set(mean)
             self.metrics.training_step.set(last)
             self.metrics.version.set(snapshot.version)

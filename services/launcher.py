@@ -1,8 +1,8 @@
-"""`muzero up`: the whole set of services as local processes on loopback, stopped together.
+"""The whole set of services as local processes on loopback, stopped together (what `muzero up`
+runs; muzero_cli/up_command.py watches them).
 
 Each service is the same `muzero serve NAME` command a container runs; logs go to DIR/logs/.
-The launcher ends when the evaluator has scored the last training step, on Ctrl-C or SIGTERM,
-or when replay or the learner dies; it stops actors first and replay last.
+`stop()` ends actors first (they push their finished games) and replay last.
 
 Redis: an explicit --redis-url must answer within a few seconds, or `muzero up` stops with the
 URL named. Without one, the machine's Redis at the default URL is used when it answers, else a
@@ -16,19 +16,13 @@ import os
 import signal
 import subprocess
 import sys
-import threading
 import time
 from dataclasses import dataclass
 from pathlib import Path
 
-import grpc
-
 from muzero_core.config import load_config
 from services.local_redis import LocalRedis, ping
 from services.ports import free_port
-from services.runtime import Security, connect
-from services.wire import muzero_pb2 as pb
-from services.wire import muzero_pb2_grpc as pb_grpc
 
 log = logging.getLogger("muzero.up")
 
@@ -144,53 +138,3 @@ class LocalStack:
                     log.warning("%s did not stop in %.0f s: killing it", x.name, timeout)
                     x.process.kill()
                     x.process.wait()
-
-
-def _latest_point(channel: grpc.Channel) -> pb.EvaluationPoint | None:
-    try:
-        curve = pb_grpc.EvaluationStub(channel).GetRewardCurve(pb.RewardCurveRequest(), timeout=2)
-    except grpc.RpcError:
-        return None
-    return curve.points[-1] if curve.points else None
-
-
-def run_up(preset: str, actors: int, out: Path, redis_url: str | None, redis_prefix: str,
-           overrides: list[str]) -> int:
-    config = load_config(preset, overrides)  # fail here, with the key named, not in five logs
-    try:
-        redis_url, own_redis = choose_redis(redis_url, out)
-    except RedisNotAvailable as exc:
-        log.error("%s", exc)
-        return 2
-    stack = LocalStack(preset, actors, out, redis_url, redis_prefix, overrides)
-    stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
-    stack.start()
-    evaluator = connect(f"127.0.0.1:{stack.ports['evaluator']}", Security(), 64 << 20)
-    code = 0
-    reported = None
-    try:
-        while not stop.wait(2.0):
-            dead = stack.dead()
-            for x in dead:
-                if x.kind in ESSENTIAL:
-                    log.error("%s exited with code %s (see %s): stopping", x.name, x.process.returncode,
-                              x.log_path)
-                    code = 1
-                    stop.set()
-            point = _latest_point(evaluator)
-            if point is not None and point.training_step != reported:
-                reported = point.training_step
-                log.info("training step %d: evaluation reward %.1f", point.training_step, point.reward)
-                if point.training_step >= config.training_steps:
-                    log.info("the last training step is evaluated: done")
-                    stop.set()
-    finally:
-        log.info("stopping all services")
-        evaluator.close()
-        stack.stop()
-        if own_redis is not None:
-            own_redis.stop()
-            log.info("stopped the run's redis-server (its games stay in %s)", own_redis.directory)
-    return code

@@ -115,9 +115,11 @@ def test_grid_writes_the_papers_layout_table_and_figures(grid: tuple[Path, Path,
     assert set(table) == {"MuZero", "l^g + l^c"} and table["MuZero"]["seeds"] == "2"
     report = (results / "report.md").read_text()
     assert "| MuZero |" in report and "| l<sup>g</sup> + l<sup>c</sup> |" in report
-    for name in ("reconstruction", "consistency", "hybrid", "pretrained"):
-        assert (results / "figures" / f"{name}.png").read_bytes()[:8] == PNG
-        assert f"(figures/{name}.png)" in report
+    assert (results / "figures" / "hybrid.png").read_bytes()[:8] == PNG
+    assert "(figures/hybrid.png)" in report
+    for name in ("reconstruction", "consistency", "pretrained"):  # no runs of theirs in this grid
+        assert not (results / "figures" / f"{name}.png").exists()
+        assert f"(figures/{name}.png)" not in report
 
 
 def test_rerun_skips_finished_runs_resumes_an_interrupted_one_and_survives_a_crash(

@@ -1,17 +1,17 @@
-"""`muzero up`: the whole set of local processes from one command, stopped together."""
+"""`muzero up`: the whole set of local processes from one command, stopped together (Ctrl-C
+and the live view: test_up_view.py)."""
 
 from __future__ import annotations
 
 import csv
 import os
 import re
-import signal
 import subprocess
 import sys
 import time
 import uuid
 
-from service_helpers import REPO, TINY, wait_for
+from service_helpers import REPO, TINY
 
 from services.local_redis import LocalRedis
 from services.ports import free_port
@@ -48,23 +48,25 @@ def test_up_runs_to_the_last_evaluated_step_and_stops_everything(redis_server, t
     assert sorted(p.name for p in (tmp_path / "logs").iterdir()) == [
         "actor-0.log", "actor-1.log", "evaluator.log", "learner.log", "replay.log"]
     assert children_alive(done.stderr) == []
-
-
-def test_ctrl_c_stops_every_service(redis_server, tmp_path) -> None:
-    process = subprocess.Popen(up_command(redis_server.url, tmp_path, 100_000), stderr=subprocess.PIPE,
-                               text=True, cwd=REPO)
-    try:
-        wait_for(lambda: (tmp_path / "eval.csv").exists() and
-                 len((tmp_path / "eval.csv").read_text().splitlines()) >= 2, 120, "a first evaluation")
-        process.send_signal(signal.SIGINT)
-        _, stderr = process.communicate(timeout=60)
-    finally:
-        if process.poll() is None:
-            process.kill()
-    assert process.returncode == 0, stderr[-3000:]
-    assert "stopping all services" in stderr
-    assert children_alive(stderr) == []
-    assert "checkpoint" in (tmp_path / "logs" / "learner.log").read_text()
+    # the last picture: the learner's last step and the evaluator's reward for it, as eval.csv has it
+    last = list(csv.DictReader(open(tmp_path / "eval.csv")))[-1]
+    final = rf"training step 80, evaluation reward {float(last['reward']):.1f} \(step 80\)"
+    assert re.search(final, done.stderr), done.stderr[-3000:]
+    # the outputs of `muzero train`: `muzero report` takes the folder as one run
+    assert (tmp_path / "reward.png").read_bytes()[:4] == b"\x89PNG"
+    assert "run_info:" in (tmp_path / "config.yaml").read_text()
+    report = subprocess.run([sys.executable, "-m", "muzero_cli.main", "report", str(tmp_path)],
+                            capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert report.returncode == 0, report.stderr[-2000:]
+    table = (tmp_path / "report" / "report.md").read_text()
+    assert "| MuZero | **" in table and "(1) |" in table  # one seed of MuZero
+    assert (tmp_path / "report" / "figures" / "curves.png").exists()
+    # and `muzero diagnose`: the games in Redis were saved beside the newest checkpoint
+    assert "saved the" in done.stderr and "for `muzero diagnose`" in done.stderr
+    diagnose = subprocess.run([sys.executable, "-m", "muzero_cli.main", "diagnose", str(tmp_path),
+                               "--samples", "32"], capture_output=True, text=True, timeout=120, cwd=REPO)
+    assert diagnose.returncode == 0, diagnose.stderr[-2000:]
+    assert (tmp_path / "diagnostics" / "diagnostics.csv").read_text().count("\n") > 1
 
 
 def test_up_without_a_redis_starts_its_own_and_finds_its_games_again(tmp_path) -> None:

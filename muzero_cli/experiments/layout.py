@@ -18,6 +18,8 @@ from typing import Any
 import numpy as np
 import yaml
 
+from muzero_core import csv_rows
+
 SEED_FILE = re.compile(r"seed(\d+)\.csv$")
 META_FILE = "variant.yaml"
 
@@ -61,7 +63,7 @@ def read_curve(path: Path) -> Curve:
 def write_curve(path: Path, curve: Curve) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     with open(path, "w", newline="") as f:
-        writer = csv.writer(f)
+        writer = csv_rows.writer(f)
         writer.writerow(["training_step", "reward"])
         for step, reward in sorted(curve.items()):
             writer.writerow([step, reward])

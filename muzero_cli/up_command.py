@@ -1,0 +1,170 @@
+"""`muzero up`: every service as a local process on loopback (services/launcher.py starts them),
+watched through their own /metrics and health checks, with the same run folder as `muzero train`.
+
+While it runs: one progress bar (training step, evaluation reward, learner steps/s, env steps/s
+over all actors, replay size, weights lag), one log line whenever a service's health changes,
+`reward.png` redrawn after each evaluation, `services.json` for `muzero status --out DIR`.
+It ends when the evaluator has scored the last training step, on Ctrl-C or SIGTERM, or when
+replay or the learner dies. Actors stop first and push their finished games (bounded), and
+the last lines say what each actor pushed and what it dropped. The games in Redis are then saved
+beside the newest checkpoint, so `muzero diagnose` reads the folder like a `muzero train` one."""
+
+from __future__ import annotations
+
+import logging
+import re
+import signal
+import threading
+from dataclasses import dataclass
+from pathlib import Path
+
+from tqdm import tqdm
+from tqdm.contrib.logging import logging_redirect_tqdm
+
+from muzero_cli.replay_export import export_replay
+from muzero_cli.reward_plot import plot_rewards
+from muzero_cli.run_info import write_run_config
+from muzero_core.config import MuZeroConfig, load_config
+from services.actor import SUMMARY_PREFIX
+from services.launcher import ESSENTIAL, Launched, LocalStack, RedisNotAvailable, choose_redis
+from services.system_view import (
+    SERVICES_FILE,
+    Endpoint,
+    ServiceState,
+    SystemFigures,
+    collect,
+    figures,
+    format_table,
+    progress_postfix,
+    write_endpoints,
+)
+
+log = logging.getLogger("muzero.up")
+
+REFRESH_S = 2.0
+SUMMARY = re.compile(re.escape(SUMMARY_PREFIX)
+                     + r"(\S+) pushed=(\d+) unacknowledged=(\d+) dropped_unfinished=(\d+)")
+
+
+@dataclass(frozen=True)
+class ActorSummary:
+    name: str
+    pushed: int
+    unacknowledged: int  # finished, not acknowledged by replay within the drain time
+    dropped_unfinished: int
+
+
+def endpoint_of(x: Launched) -> Endpoint:
+    return Endpoint(x.name, x.kind, f"127.0.0.1:{x.grpc_port}", f"http://127.0.0.1:{x.metrics_port}/metrics")
+
+
+def actor_summaries(stack: LocalStack) -> list[ActorSummary]:
+    """Each actor's last summary line (a restarted run's log holds one per start)."""
+    found = []
+    for x in stack.launched:
+        if x.kind != "actor" or not x.log_path.exists():
+            continue
+        matches = SUMMARY.findall(x.log_path.read_text(errors="replace"))
+        if matches:
+            name, pushed, unacknowledged, dropped = matches[-1]
+            found.append(ActorSummary(name, int(pushed), int(unacknowledged), int(dropped)))
+        else:
+            found.append(ActorSummary(x.name, -1, -1, -1))  # killed before it could say
+    return found
+
+
+class LiveView:
+    """The progress bar and the health-change lines, from one `collect()` per refresh."""
+
+    def __init__(self, config: MuZeroConfig, endpoints: list[Endpoint], out: Path, show: bool) -> None:
+        self.config, self.endpoints, self.out = config, endpoints, out
+        self.health: dict[str, str] = {}
+        self.evaluated_step: float | None = None
+        self.bar = tqdm(total=config.training_steps, disable=not show, unit="step", dynamic_ncols=True,
+                        desc="training step")
+
+    def refresh(self) -> tuple[list[ServiceState], SystemFigures]:
+        states = collect(self.endpoints, timeout=1.0)
+        for s in states:
+            before = self.health.get(s.endpoint.name)
+            if s.health != before:
+                why = f" ({s.problem})" if s.problem and s.health != "SERVING" else ""
+                log.info("%s: %s%s", s.endpoint.name, s.health, why)
+                self.health[s.endpoint.name] = s.health
+        f = figures(states)
+        if f.training_step is not None:
+            self.bar.n = int(f.training_step)  # a restarted learner resumes: n may only be set
+        self.bar.set_postfix(progress_postfix(f), refresh=True)
+        if f.evaluated_step is not None and f.evaluated_step != self.evaluated_step:
+            self.evaluated_step = f.evaluated_step
+            log.info("training step %d: evaluation reward %.1f", f.evaluated_step, f.reward)
+            self.plot()
+        return states, f
+
+    def plot(self) -> None:
+        if (self.out / "eval.csv").exists():
+            plot_rewards(self.out / "eval.csv", self.out / "reward.png",
+                         title=f"{self.config.env_id} (muzero up)")
+
+    def close(self) -> None:
+        self.bar.close()
+
+
+def run_up(preset: str, actors: int, out: Path, redis_url: str | None, redis_prefix: str,
+           overrides: list[str], show_progress: bool = True) -> int:
+    config = load_config(preset, overrides)  # fail here, with the key named, not in five logs
+    try:
+        redis_url, own_redis = choose_redis(redis_url, out)
+    except RedisNotAvailable as exc:
+        log.error("%s", exc)
+        return 2
+    out.mkdir(parents=True, exist_ok=True)
+    write_run_config(config, out, resumed=(out / "checkpoints").is_dir())
+    stack = LocalStack(preset, actors, out, redis_url, redis_prefix, overrides)
+    stop = threading.Event()
+    signal.signal(signal.SIGTERM, lambda *_: stop.set())
+    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    stack.start()
+    endpoints = [endpoint_of(x) for x in stack.launched]
+    write_endpoints(out / SERVICES_FILE, endpoints,
+                    {"redis": redis_url.split("@")[-1], "prefix": redis_prefix})
+    code = 0
+    with logging_redirect_tqdm():
+        view = LiveView(config, endpoints, out, show_progress)
+        try:
+            while not stop.wait(REFRESH_S):
+                for x in stack.dead():
+                    if x.kind in ESSENTIAL:
+                        log.error("%s exited with code %s (see %s): stopping", x.name, x.process.returncode,
+                                  x.log_path)
+                        code = 1
+                        stop.set()
+                states, f = view.refresh()
+                if f.evaluated_step is not None and f.evaluated_step >= config.training_steps:
+                    log.info("the last training step is evaluated: done")
+                    log.info("final picture:\n%s", format_table(states))
+                    stop.set()
+        finally:
+            view.close()
+            log.info("stopping all services (actors first: they push their finished games)")
+            stack.stop()
+            summaries = actor_summaries(stack)
+            for s in summaries:
+                if s.pushed < 0:
+                    log.warning("%s: no summary in its log (killed before it could write one)", s.name)
+                else:
+                    log.info("%s pushed %d games; %d finished games unacknowledged, %d unfinished dropped",
+                             s.name, s.pushed, s.unacknowledged, s.dropped_unfinished)
+            said = [s for s in summaries if s.pushed >= 0]
+            log.info("actors: %d games pushed in all, %d finished games unacknowledged, %d unfinished "
+                     "dropped", sum(s.pushed for s in said), sum(s.unacknowledged for s in said),
+                     sum(s.dropped_unfinished for s in said))
+            view.plot()
+            try:
+                export_replay(config, redis_url, redis_prefix, out / "checkpoints")
+            except (ConnectionError, OSError, ValueError) as exc:
+                log.warning("could not save replay's games for `muzero diagnose`: %s", exc)
+            if own_redis is not None:
+                own_redis.stop()
+                log.info("stopped the run's redis-server (its games stay in %s)", own_redis.directory)
+    return code
