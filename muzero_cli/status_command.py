@@ -9,6 +9,7 @@ from pathlib import Path
 
 from muzero_core.config import ConfigError
 from services.system_view import (
+    HEALTHY,
     SERVICES_FILE,
     collect,
     collect_through_prometheus,
@@ -63,5 +64,5 @@ def run(args: argparse.Namespace) -> int:
                                         "problem": s.problem} for s in states]}, indent=1))
     else:
         print(format_table(states))
-    healthy = bool(states) and all(s.health in ("SERVING", "SCRAPED") for s in states)
+    healthy = bool(states) and all(s.health in HEALTHY for s in states)
     return 0 if healthy else 1

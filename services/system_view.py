@@ -23,6 +23,8 @@ from prometheus_client.parser import text_string_to_metric_families
 
 KINDS = ("replay", "learner", "evaluator", "reanalyze", "actor")
 UNREACHABLE = "UNREACHABLE"
+# SCRAPED: seen through Prometheus, whose scrape succeeded (gRPC health is not reachable there)
+HEALTHY = ("SERVING", "SCRAPED")
 SERVICES_FILE = "services.json"  # what `muzero up` writes into its run folder for `muzero status`
 
 
@@ -176,7 +178,7 @@ def figures(states: Sequence[ServiceState]) -> SystemFigures:
         replay_positions=_first(states, "replay", "muzero_replay_positions"),
         weights_version=_first(states, "learner", "muzero_learner_weights_version"),
         weights_lag=max(lags) if lags else None,
-        actors_serving=sum(1 for s in actors if s.health == "SERVING"),
+        actors_serving=sum(1 for s in actors if s.health in HEALTHY),
         actors=len(actors))
 
 

@@ -22,7 +22,7 @@ from pathlib import Path
 
 import pytest
 import yaml
-from service_helpers import SERVING, TINY, free_port, health_status, wait_for
+from service_helpers import REPO, SERVING, TINY, free_port, health_status, wait_for
 from test_deploy_files import (
     BIN,
     COMPOSE_ENV,
@@ -255,6 +255,15 @@ def test_prometheus_scrapes_the_stack_and_every_dashboard_query_has_data(redis_s
         wait_for(lambda: prometheus.query("muzero_evaluator_evaluations_total >= 2")
                  and prometheus.query("max_over_time(muzero_evaluator_training_step[5m]) > 0"), 180,
                  "two evaluations scraped", 1.0)
+
+        # `muzero status --prometheus`: the operator's view of a stack whose services publish no ports
+        status = subprocess.run([sys.executable, "-m", "muzero_cli.main", "status", "--prometheus",
+                                 prometheus.url], capture_output=True, text=True, timeout=60, cwd=REPO)
+        assert status.returncode == 0, status.stdout + status.stderr
+        for x in stack.launched:
+            row = rf"^{x.kind}@127\.0\.0\.1:{x.metrics_port}\s+SCRAPED\s+-\s+\S"
+            assert re.search(row, status.stdout, re.M), status.stdout
+        assert re.search(r"actors 2/2 serving at [\d,]+ env steps/s", status.stdout), status.stdout
 
         dashboard = json.loads(DASHBOARD.read_text())
         exprs = sorted({t["expr"] for p in dashboard["panels"] for t in p.get("targets", [])})
