@@ -15,6 +15,7 @@ import logging
 import re
 import signal
 import threading
+import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -29,6 +30,7 @@ from services.actor import SUMMARY_PREFIX
 from services.launcher import ESSENTIAL, Launched, LocalStack, RedisNotAvailable, choose_redis
 from services.system_view import (
     SERVICES_FILE,
+    UNREACHABLE,
     Endpoint,
     ServiceState,
     SystemFigures,
@@ -42,6 +44,7 @@ from services.system_view import (
 log = logging.getLogger("muzero.up")
 
 REFRESH_S = 2.0
+STARTUP_GRACE_S = 120.0  # a service not answering yet is only reported after this long
 SUMMARY = re.compile(re.escape(SUMMARY_PREFIX)
                      + r"(\S+) pushed=(\d+) unacknowledged=(\d+) dropped_unfinished=(\d+)")
 
@@ -78,19 +81,33 @@ class LiveView:
 
     def __init__(self, config: MuZeroConfig, endpoints: list[Endpoint], out: Path, show: bool) -> None:
         self.config, self.endpoints, self.out = config, endpoints, out
-        self.health: dict[str, str] = {}
+        self.health: dict[str, str] = {}  # as last logged
+        self.misses: dict[str, int] = {}  # checks in a row it did not answer
+        self.started = time.monotonic()
         self.evaluated_step: float | None = None
         self.bar = tqdm(total=config.training_steps, disable=not show, unit="step", dynamic_ncols=True,
                         desc="training step")
 
-    def refresh(self) -> tuple[list[ServiceState], SystemFigures]:
-        states = collect(self.endpoints, timeout=1.0)
+    def _health_changes(self, states: list[ServiceState]) -> None:
+        """One line when a service's health changes. Not answering counts once seen twice in a
+        row (a busy service can miss one check), and not at all while a service starts."""
+        starting = time.monotonic() - self.started < STARTUP_GRACE_S
         for s in states:
-            before = self.health.get(s.endpoint.name)
-            if s.health != before:
+            name = s.endpoint.name
+            if s.health == UNREACHABLE:
+                self.misses[name] = self.misses.get(name, 0) + 1
+                if (name not in self.health and starting) or self.misses[name] < 2:
+                    continue
+            else:
+                self.misses[name] = 0
+            if s.health != self.health.get(name):
                 why = f" ({s.problem})" if s.problem and s.health != "SERVING" else ""
-                log.info("%s: %s%s", s.endpoint.name, s.health, why)
-                self.health[s.endpoint.name] = s.health
+                log.info("%s: %s%s", name, s.health, why)
+                self.health[name] = s.health
+
+    def refresh(self) -> tuple[list[ServiceState], SystemFigures]:
+        states = collect(self.endpoints, timeout=2.0)
+        self._health_changes(states)
         f = figures(states)
         if f.training_step is not None:
             self.bar.n = int(f.training_step)  # a restarted learner resumes: n may only be set

@@ -26,7 +26,9 @@ from services.ports import free_port
 
 log = logging.getLogger("muzero.up")
 
-STOP_ORDER = ("actor", "reanalyze", "evaluator", "learner", "replay")
+# actors first (they push their finished games to a replay that is still up), replay last (the
+# learner's last priorities and reanalyze's last targets land); each group stops in parallel
+STOP_ORDER = (("actor",), ("reanalyze", "evaluator", "learner"), ("replay",))
 ESSENTIAL = ("replay", "learner")
 # where `muzero up` looks for a running Redis before it starts its own
 DEFAULT_REDIS_URL = os.environ.get("MUZERO_DEFAULT_REDIS_URL", "redis://127.0.0.1:6379/0")
@@ -126,8 +128,8 @@ class LocalStack:
         return [x for x in self.launched if x.process.poll() is not None]
 
     def stop(self, timeout: float = 20.0) -> None:
-        for kind in STOP_ORDER:
-            group = [x for x in self.launched if x.kind == kind and x.process.poll() is None]
+        for kinds in STOP_ORDER:
+            group = [x for x in self.launched if x.kind in kinds and x.process.poll() is None]
             for x in group:
                 x.process.send_signal(signal.SIGTERM)
             deadline = time.monotonic() + timeout

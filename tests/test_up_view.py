@@ -6,6 +6,7 @@ One `muzero up` (2 actors, real Redis, real gRPC) serves every test here; the la
 from __future__ import annotations
 
 import json
+import logging
 import re
 import signal
 import subprocess
@@ -17,9 +18,19 @@ import pytest
 from service_helpers import REPO, wait_for
 from test_up import children_alive, up_command
 
+from muzero_cli.up_command import LiveView
+from muzero_core.config import load_config
 from services.ports import free_port
 from services.replay_store import RedisReplayStore
-from services.system_view import SERVICES_FILE, collect, figures, read_endpoints
+from services.system_view import (
+    SERVICES_FILE,
+    UNREACHABLE,
+    Endpoint,
+    ServiceState,
+    collect,
+    figures,
+    read_endpoints,
+)
 
 PNG = b"\x89PNG\r\n\x1a\n"
 
@@ -196,3 +207,14 @@ def test_ctrl_c_pushes_every_finished_game_and_says_what_each_actor_did(running_
     assert store.counters()["games_added_total"] == pushed > 0
     assert re.search(rf"actors: {pushed} games pushed in all, 0 finished games unacknowledged", stderr)
     assert "checkpoint" in (running_up.out / "logs" / "learner.log").read_text()
+
+
+def test_health_lines_skip_start_up_and_a_single_missed_check(caplog, tmp_path) -> None:
+    view = LiveView(load_config("cartpole"), [], tmp_path, show=False)
+    learner = Endpoint("learner", "learner", "127.0.0.1:1", None)
+    caplog.set_level(logging.INFO, logger="muzero.up")
+    for health in [UNREACHABLE, "SERVING", UNREACHABLE, "SERVING", UNREACHABLE, UNREACHABLE, "NOT_SERVING"]:
+        view._health_changes([ServiceState(learner, health)])
+    view.close()
+    said = [r.getMessage() for r in caplog.records if r.name == "muzero.up"]
+    assert said == ["learner: SERVING", "learner: UNREACHABLE", "learner: NOT_SERVING"]
