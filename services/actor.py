@@ -18,8 +18,9 @@ import grpc
 from muzero_core.game import GameRecord
 from muzero_core.self_play import SelfPlay
 from services.context import ServiceContext
+from services.health_board import essential_thread
 from services.metrics import ActorMetrics
-from services.runtime import Backoff
+from services.runtime import Backoff, refused_for_good
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import encode_game
 
@@ -42,7 +43,7 @@ class ActorService:
         self.replay = ctx.replay_stub()
         self.pending: queue.Queue[pb.Game | None] = queue.Queue(maxsize=MAX_PENDING_GAMES)
         self.push_done = threading.Event()
-        self.fatal: str | None = None
+        self.board = ctx.runtime.board
         self.pushed = 0  # acknowledged by replay
         self.unacknowledged = 0  # finished, given up on at shutdown
 
@@ -64,11 +65,9 @@ class ActorService:
                     if code == grpc.StatusCode.INVALID_ARGUMENT:
                         log.error("replay refused game %s as malformed: %s", game.game_key, exc.details())
                         break
-                    if code in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
-                        self.fatal = f"replay refuses this actor ({code.name}): {exc.details()}"
+                    if refused_for_good(exc):
                         self.unacknowledged = self.pending.qsize() + 1
-                        log.error("%s", self.fatal)
-                        self.stop.set()
+                        self.board.fail(f"replay refuses this actor ({code.name}): {exc.details()}")
                         self.push_done.set()
                         return
                     if code != grpc.StatusCode.RESOURCE_EXHAUSTED:  # that one is the rate limiter
@@ -87,7 +86,7 @@ class ActorService:
         c = self.config
         self._drain_deadline = float("inf")
         self.weights.start()
-        pusher = threading.Thread(target=self._push, name="push", daemon=True)
+        pusher = essential_thread(self.board, "push", self._push)
         pusher.start()
         log.info("actor %s: %d environments of %s; waiting for the learner's first weights",
                  self.settings.actor_id, self.settings.num_envs, c.env_id)
@@ -116,8 +115,9 @@ class ActorService:
         log.info("stopping: %d games in progress dropped, %d finished games still to push", in_progress,
                  self.pending.qsize())
         self._drain_deadline = time.monotonic() + DRAIN_TIMEOUT_S
-        self.pending.put(None)
-        self.push_done.wait(DRAIN_TIMEOUT_S + 5)
+        if pusher.is_alive():  # a dead pusher drains nothing: no point waiting for it
+            self.pending.put(None)
+            self.push_done.wait(DRAIN_TIMEOUT_S + 5)
         play.close()
         # one line in a fixed form: `muzero up` repeats it in its final summary
         log.info("%s%s pushed=%d unacknowledged=%d dropped_unfinished=%d", SUMMARY_PREFIX,

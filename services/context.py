@@ -41,7 +41,7 @@ class ServiceContext:
     def follow_weights(self) -> WeightsFollower:
         """Newest weights from the learner, in a background thread (call .start())."""
         return WeightsFollower(self._channel(self.settings.learner_address), self.fingerprint, self.shape,
-                               self.stop, self.runtime.grpc_errors)
+                               self.stop, self.runtime.grpc_errors, board=self.runtime.board)
 
     def count_client_error(self, method: str, exc: grpc.RpcError) -> None:
         self.runtime.grpc_errors.labels(side="client", method=method, code=exc.code().name).inc()

@@ -15,12 +15,13 @@ import time
 import grpc
 import torch
 
-from muzero_core.checkpoint import load_latest, save_checkpoint
+from muzero_core.checkpoint import load_latest, remove_temporaries, save_checkpoint
 from muzero_core.learner import Learner
 from services.context import ServiceContext
 from services.game_validation import GameRejected, check_batch
+from services.health_board import essential_thread
 from services.metrics import LOSS_TERMS, LearnerMetrics
-from services.runtime import Backoff
+from services.runtime import Backoff, refused_for_good
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_batch, encode_array, encode_state_dict
@@ -105,6 +106,7 @@ class LearnerService:
         self.priorities: queue.Queue[pb.UpdatePrioritiesRequest | None] = queue.Queue(maxsize=64)
         self.started = time.time()
         self.skipped: dict[str, int] = {}  # batches not trained on, by reason
+        self.priorities_dropping = False
         ctx.settings.out_dir.mkdir(parents=True, exist_ok=True)
 
     def _read_reserved(self) -> int:
@@ -117,14 +119,21 @@ class LearnerService:
         directory = self.settings.checkpoint_dir
         directory.mkdir(parents=True, exist_ok=True)
         tmp = directory / f".{VERSION_FILE}.tmp"
-        with open(tmp, "w") as f:
-            f.write(str(upto))
-            f.flush()
-            os.fsync(f.fileno())
-        os.replace(tmp, directory / VERSION_FILE)
+        try:
+            with open(tmp, "w") as f:
+                f.write(str(upto))
+                f.flush()
+                os.fsync(f.fileno())
+            os.replace(tmp, directory / VERSION_FILE)
+        except OSError:
+            tmp.unlink(missing_ok=True)
+            raise
         self.reserved = upto
 
     def _resume(self) -> None:
+        # a learner killed mid-write (or by a full disk) leaves temporaries that may fill the disk
+        for leftover in remove_temporaries(self.settings.checkpoint_dir):
+            log.warning("removed %s, left by an interrupted write", leftover)
         self.reserved = self._read_reserved()
         self.version = self.reserved
         found = load_latest(self.settings.checkpoint_dir)
@@ -139,42 +148,93 @@ class LearnerService:
     def _write_metrics(self, terms: dict[str, float], target_age: float) -> None:
         path = self.settings.out_dir / "learner_metrics.csv"
         new = not path.exists()
-        with open(path, "a", newline="") as f:
-            writer = csv.writer(f)
-            if new:
-                writer.writerow(["step", "training_step", "wall_s", "version", *LOSS_TERMS,
-                                 "target_age"])
-            writer.writerow([self.learner.step, self.learner.training_step,
-                             round(time.time() - self.started, 3), self.version,
-                             *[terms.get(t, "") for t in LOSS_TERMS], round(target_age, 1)])
+        try:
+            with open(path, "a", newline="") as f:
+                writer = csv.writer(f)
+                if new:
+                    writer.writerow(["step", "training_step", "wall_s", "version", *LOSS_TERMS,
+                                     "target_age"])
+                writer.writerow([self.learner.step, self.learner.training_step,
+                                 round(time.time() - self.started, 3), self.version,
+                                 *[terms.get(t, "") for t in LOSS_TERMS], round(target_age, 1)])
+        except OSError as exc:  # a full disk: the CSV is a record, not a reason to stop training
+            self.runtime.board.report("metrics_csv_failed", f"cannot append to {path}: {exc}",
+                                      degraded=True)
+            return
+        self.runtime.board.clear("metrics_csv_failed")
+
+    def _disk_failed(self, what: str, exc: OSError) -> None:
+        """Checkpoints (or version reservations) cannot be written: training and serving the
+        weights go on, health says NOT_SERVING (Parameters stays SERVING) until a write works."""
+        self.metrics.checkpoint_failures.inc()
+        self.runtime.board.report("checkpoint_failed", f"cannot write {what} in "
+                                  f"{self.settings.checkpoint_dir}: {exc}", degraded=True)
 
     def checkpoint(self) -> None:
         state = {"learner": self.learner.state_dict(), "version": self.version}
-        path = save_checkpoint(self.settings.checkpoint_dir, self.learner.step, state)
+        try:
+            path = save_checkpoint(self.settings.checkpoint_dir, self.learner.step, state)
+        except OSError as exc:
+            self._disk_failed(f"the checkpoint of step {self.learner.step}", exc)
+            return
+        self.runtime.board.clear("checkpoint_failed")
         self.metrics.checkpoints.inc()
         log.info("checkpoint %s (step %d, version %d)", path, self.learner.step, self.version)
 
     def publish(self) -> None:
-        self.version += 1
-        if self.version > self.reserved:
-            self._reserve(self.version + VERSION_RESERVE)
+        version = self.version + 1
+        if version > self.reserved:
+            try:
+                self._reserve(version + VERSION_RESERVE)
+            except OSError as exc:
+                # unreserved, a version could be handed out twice after a crash: the current
+                # weights stay served until the reservation can be written
+                self._disk_failed("the weights version reservation", exc)
+                return
+        self.version = version
         self.parameters.publish(self.version, self.learner.step, self.learner.training_step,
                                 self.learner.network.state_dict())
         self.metrics.version.set(self.version)
 
+    def _queue_priorities(self, request: pb.UpdatePrioritiesRequest) -> None:
+        """Priorities are advice to the sampler: when replay cannot take them (a full Redis), the
+        newest are dropped rather than stopping training behind a full queue."""
+        try:
+            self.priorities.put_nowait(request)
+        except queue.Full:
+            self.metrics.priorities_dropped.inc()
+            if not self.priorities_dropping:
+                log.error("replay has not taken priorities for %d steps: dropping new ones until it "
+                          "does (training goes on)", self.priorities.maxsize)
+            self.priorities_dropping = True
+
     def _push_priorities(self) -> None:
         backoff = Backoff()
+        failing_since: float | None = None
         while (request := self.priorities.get()) is not None:
             while not self.runtime.stop_event.is_set():
                 try:
                     self.replay.UpdatePriorities(request, timeout=10, wait_for_ready=True)
                     backoff.reset()
+                    if failing_since is not None:
+                        log.info("replay takes priorities again after %.0f s",
+                                 time.monotonic() - failing_since)
+                        failing_since = None
+                    self.priorities_dropping = False
                     break
                 except grpc.RpcError as exc:
                     self.ctx.count_client_error("/muzero.v1.Replay/UpdatePriorities", exc)
+                    if exc.code() == grpc.StatusCode.UNAUTHENTICATED:
+                        self.runtime.board.fail(f"replay refuses the learner's priorities (UNAUTHENTICATED): "
+                                                f"{exc.details()}")
+                        return
                     if exc.code() in (grpc.StatusCode.INVALID_ARGUMENT, grpc.StatusCode.FAILED_PRECONDITION):
                         log.error("replay refused priorities: %s", exc.details())
                         break
+                    if failing_since is None:  # once per outage; the queue and drops tell the rest
+                        failing_since = time.monotonic()
+                        log.warning("priorities not taken by replay (%s: %s): retrying", exc.code().name,
+                                    exc.details())
                     backoff.wait(self.runtime.stop_event)
 
     def _next_batch(self, backoff: Backoff):
@@ -184,10 +244,10 @@ class LearnerService:
             reply = self.replay.SampleBatch(request, timeout=15, wait_for_ready=True)
         except grpc.RpcError as exc:
             self.ctx.count_client_error("/muzero.v1.Replay/SampleBatch", exc)
-            if exc.code() in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
-                log.error("replay refuses the learner: %s", exc.details())
-            else:
-                log.warning("replay unavailable (%s): retrying", exc.code().name)
+            if refused_for_good(exc):
+                self.runtime.board.fail(f"replay refuses the learner ({exc.code().name}): {exc.details()}")
+                return None
+            log.warning("replay unavailable (%s): retrying", exc.code().name)
             self.metrics.waiting.inc()
             backoff.wait(self.runtime.stop_event)
             return None
@@ -215,7 +275,7 @@ class LearnerService:
     def run(self) -> None:
         c = self.config
         total = c.pretrain_steps + c.training_steps
-        pusher = threading.Thread(target=self._push_priorities, name="priorities", daemon=True)
+        pusher = essential_thread(self.runtime.board, "priorities", self._push_priorities)
         pusher.start()
         stop = self.runtime.stop_event
         backoff = Backoff(0.1, 2.0)
@@ -233,7 +293,7 @@ class LearnerService:
                 self._skip_batch("non_finite_loss", exc)
                 continue
             if priorities is not None:
-                self.priorities.put(pb.UpdatePrioritiesRequest(
+                self._queue_priorities(pb.UpdatePrioritiesRequest(
                     fingerprint=self.fingerprint, position_ids=encode_array(batch.position_ids),
                     priorities=encode_array(priorities.astype("float32"))))
             step = self.learner.step
@@ -261,6 +321,9 @@ class LearnerService:
             log.info("training finished at step %d; still serving weights version %d", self.learner.step,
                      self.version)
         self.checkpoint()
-        self.priorities.put(None)
+        try:
+            self.priorities.put(None, timeout=1)
+        except queue.Full:  # replay away: what is queued is given up
+            pass
         pusher.join(timeout=10)
         stop.wait()

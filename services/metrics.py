@@ -44,6 +44,9 @@ class ReplayMetrics:
                                       registry=registry)
         self.redis_up = Gauge("muzero_replay_redis_up", "1 when the last Redis call succeeded",
                               registry=registry)
+        self.redis_full = Gauge("muzero_replay_redis_full",
+                                "1 while Redis refuses writes for lack of memory (maxmemory)",
+                                registry=registry)
         self.skipped_stored = Counter("muzero_replay_skipped_stored_games_total",
                                       "Games in Redis left out of the index: values the learner "
                                       "cannot train on", registry=registry)
@@ -67,11 +70,17 @@ class LearnerMetrics:
                                    registry=registry)
         self.checkpoints = Counter("muzero_learner_checkpoints_total", "Checkpoints written",
                                    registry=registry)
+        self.checkpoint_failures = Counter("muzero_learner_checkpoint_failures_total",
+                                           "Checkpoints or version reservations that could not be "
+                                           "written (a full disk...)", registry=registry)
         self.target_age = Gauge("muzero_learner_target_age_steps",
                                 "Mean age of the newest batch's targets, in training steps",
                                 registry=registry)
         self.waiting = Counter("muzero_learner_batch_waits_total",
                                "Times no batch was ready (rate limiter or replay away)", registry=registry)
+        self.priorities_dropped = Counter("muzero_learner_priority_updates_dropped_total",
+                                          "Priority updates dropped: replay did not take them",
+                                          registry=registry)
         self.skipped_batches = Counter("muzero_learner_skipped_batches_total",
                                        "Batches not trained on: malformed, or a non-finite loss",
                                        ["reason"], registry=registry)

@@ -17,7 +17,7 @@ from muzero_core.search import params_from_config
 from muzero_core.self_play import reanalyse
 from services.context import ServiceContext
 from services.metrics import ReanalyzeMetrics
-from services.runtime import Backoff
+from services.runtime import Backoff, refused_for_good
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import WireError, decode_array, encode_array
 
@@ -42,6 +42,9 @@ class ReanalyzeService:
             return getattr(self.replay, method)(request, timeout=30, wait_for_ready=True)
         except grpc.RpcError as exc:
             self.ctx.count_client_error(f"/muzero.v1.Replay/{method}", exc)
+            if refused_for_good(exc):
+                self.ctx.runtime.board.fail(f"replay refuses reanalysis ({exc.code().name}): {exc.details()}")
+                return None
             log.warning("replay %s failed (%s): %s", method, exc.code().name, exc.details())
             return None
 
@@ -74,6 +77,7 @@ class ReanalyzeService:
                                    (None, self.shape.observation_dim), finite=True)
             except WireError as exc:
                 log.error("malformed game from replay: %s", exc)
+                backoff.wait(self.stop)
                 continue
             started = time.perf_counter()
             policies, values, boot = reanalyse(snapshot.weights, obs, params, rng)

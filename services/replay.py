@@ -27,8 +27,15 @@ from services.game_validation import (
     check_targets,
     checked_priorities,
 )
+from services.health_board import HealthBoard
 from services.metrics import ReplayMetrics
-from services.replay_store import TARGETS_STALE, TARGETS_UPDATED, RedisReplayStore, StoreUnavailable
+from services.replay_store import (
+    TARGETS_STALE,
+    TARGETS_UPDATED,
+    RedisReplayStore,
+    StoreFull,
+    StoreUnavailable,
+)
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_array, decode_game, encode_array, encode_batch
@@ -44,8 +51,9 @@ CLAIM_S = 60.0  # a game handed to a reanalyser is not handed to another for thi
 class ReplayServicer(pb_grpc.ReplayServicer):
     def __init__(self, config, fingerprint: pb.ConfigFingerprint, store: RedisReplayStore,
                  metrics: ReplayMetrics, insert_wait_s: float = 10.0,
-                 limits: GameLimits | None = None) -> None:
+                 limits: GameLimits | None = None, board: HealthBoard | None = None) -> None:
         self.config = config
+        self.board = board  # where a full Redis is reported (health NOT_SERVING)
         self.limits = limits or GameLimits.from_config(config)
         self.fingerprint = fingerprint
         self.obs_dim = int(fingerprint.observation_shape[0])
@@ -123,8 +131,20 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                           "config fingerprint differs from replay's: " + "; ".join(diff))
 
     def _unavailable(self, context, exc: Exception) -> None:
+        if isinstance(exc, StoreFull):  # Redis answers but takes no writes: as bad as away
+            self.metrics.redis_full.set(1)
+            if self.board is not None:
+                self.board.report("redis_full", str(exc))
+            context.abort(grpc.StatusCode.UNAVAILABLE, f"replay cannot write to Redis: {exc}")
         self.metrics.redis_up.set(0)
         context.abort(grpc.StatusCode.UNAVAILABLE, f"replay cannot reach Redis: {exc}")
+
+    def _written(self) -> None:
+        """A write landed: Redis is up and has room."""
+        self.metrics.redis_up.set(1)
+        self.metrics.redis_full.set(0)
+        if self.board is not None:
+            self.board.clear("redis_full")
 
     # actors ------------------------------------------------------------------------------------
     def AddGames(self, request, context):
@@ -155,9 +175,9 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             try:
                 results = self.store.add_games(games)
             except StoreUnavailable as exc:
-                self.needs_rebuild = True
+                self.needs_rebuild = True  # a pipeline may have stored some games before failing
                 self._unavailable(context, exc)
-            self.metrics.redis_up.set(1)
+            self._written()
             stored = duplicates = 0
             for (_, game, _, _), result in zip(games, results):
                 self.buffer.evict(result.evicted)
@@ -223,10 +243,11 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             self.buffer.update_priorities(ids, values)
             game_ids, offsets = self.buffer.locate(ids) if len(ids) else (ids, ids)
         try:
-            self.store.update_priorities(game_ids, offsets, values)
+            written = self.store.update_priorities(game_ids, offsets, values)
         except StoreUnavailable as exc:
             self._unavailable(context, exc)
-        return pb.UpdatePrioritiesResponse(updated=int(len(ids)))
+        self._written()
+        return pb.UpdatePrioritiesResponse(updated=written)
 
     # reanalysis --------------------------------------------------------------------------------
     def GetGameForReanalysis(self, request, context):
@@ -277,6 +298,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                                                     request.training_step)
             except StoreUnavailable as exc:
                 self._unavailable(context, exc)
+            self._written()
             kept = outcome == TARGETS_UPDATED and self.buffer.update_targets(
                 request.game_id, policies, values, bootstrap, request.training_step)
             if kept:

@@ -63,12 +63,32 @@ redis.call('HSET', KEYS[1], 'policies', ARGV[1], 'root_values', ARGV[2], 'bootst
 return 1
 """
 
+# SETRANGE creates a missing key: checked in the same atomic step, so that a priority update
+# racing an eviction cannot recreate P:prio:<id> of a game that is gone (an orphan for ever).
+# ARGV: game id, byte offset, float32 bytes, repeated; returns the positions written.
+UPDATE_PRIORITIES = """
+local p = KEYS[1]
+local written = 0
+for i = 1, #ARGV, 3 do
+  local key = p .. ':prio:' .. ARGV[i]
+  if redis.call('EXISTS', key) == 1 then
+    redis.call('SETRANGE', key, tonumber(ARGV[i + 1]), ARGV[i + 2])
+    written = written + 1
+  end
+end
+return written
+"""
+
 TARGETS_UPDATED, TARGETS_EVICTED, TARGETS_STALE = "updated", "evicted", "stale"
 _TARGET_OUTCOMES = {0: TARGETS_EVICTED, 1: TARGETS_UPDATED, 2: TARGETS_STALE}
 
 
 class StoreUnavailable(ConnectionError):
     """Redis cannot be reached (or answered with an error): retry later."""
+
+
+class StoreFull(StoreUnavailable):
+    """Redis refused a write: it is at maxmemory (with an eviction policy that keeps keys)."""
 
 
 class FingerprintMismatch(RuntimeError):
@@ -99,6 +119,7 @@ class RedisReplayStore:
             retry_on_error=[redis.ConnectionError, redis.TimeoutError])
         self._add = self.client.register_script(ADD_GAME)
         self._update_targets = self.client.register_script(UPDATE_TARGETS)
+        self._update_priorities = self.client.register_script(UPDATE_PRIORITIES)
 
     def _key(self, *parts: object) -> str:
         return ":".join([self.prefix, *map(str, parts)])
@@ -106,6 +127,8 @@ class RedisReplayStore:
     def _call(self, fn, *args):
         try:
             return fn(*args)
+        except redis.exceptions.OutOfMemoryError as exc:
+            raise StoreFull(f"Redis is out of memory ({exc}): free memory or raise its maxmemory") from exc
         except (redis.ConnectionError, redis.TimeoutError, redis.BusyLoadingError) as exc:
             raise StoreUnavailable(f"Redis unavailable: {exc}") from exc
 
@@ -183,11 +206,14 @@ class RedisReplayStore:
             priorities=np.frombuffer(prio, "<f4").astype(np.float32) if prio else None)
         return game
 
-    def update_priorities(self, game_ids: np.ndarray, offsets: np.ndarray, values: np.ndarray) -> None:
-        pipe = self.client.pipeline(transaction=False)
+    def update_priorities(self, game_ids: np.ndarray, offsets: np.ndarray, values: np.ndarray) -> int:
+        """Write priorities of positions whose game is still stored; returns how many."""
+        if not len(game_ids):
+            return 0
+        args: list[object] = []
         for gid, t, v in zip(game_ids.tolist(), offsets.tolist(), values.astype("<f4")):
-            pipe.setrange(self._key("prio", gid), 4 * t, v.tobytes())
-        self._call(pipe.execute)
+            args += [gid, 4 * t, v.tobytes()]
+        return int(self._call(self._update_priorities, [self.prefix], args))
 
     def update_targets(self, game_id: int, policies: np.ndarray, root_values: np.ndarray,
                        bootstrap_value: float, training_step: int) -> str:

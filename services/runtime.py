@@ -15,8 +15,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import grpc
-from grpc_health.v1 import health, health_pb2, health_pb2_grpc
+from grpc_health.v1 import health, health_pb2_grpc
 from prometheus_client import CollectorRegistry, Counter, start_http_server
+
+from services.health_board import HealthBoard
 
 log = logging.getLogger("muzero.runtime")
 
@@ -137,6 +139,8 @@ class ServiceRuntime:
             options=[*grpc_options(2 * max_message_bytes), ("grpc.so_reuseport", 0)])
         self.health = health.HealthServicer()
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.server)
+        self.stop_event = threading.Event()
+        self.board = HealthBoard(self.health, self.registry, self.stop_event)
         address = f"{bind}:{grpc_port}"
         try:
             if security.tls:
@@ -159,14 +163,12 @@ class ServiceRuntime:
             server, _ = start_http_server(metrics_port, addr=metrics_bind, registry=self.registry)
             self._metrics_server = server
             self.metrics_port = server.server_port
-        self.stop_event = threading.Event()
         log.info("%s: gRPC on %s:%d%s, metrics on %s", name, bind, self.port,
                  " (TLS)" if security.tls else "", self.metrics_port)
 
     def start(self, service_names: list[str]) -> None:
         self.server.start()
-        for service in ["", *service_names]:
-            self.health.set(service, health_pb2.HealthCheckResponse.SERVING)
+        self.board.start(service_names)  # SERVING unless a problem is already reported
 
     def stop(self, grace: float = 5.0) -> None:
         self.health.enter_graceful_shutdown()
@@ -210,6 +212,14 @@ def connect(target: str, security: Security, max_message_bytes: int) -> grpc.Cha
     if security.token:
         channel = grpc.intercept_channel(channel, _TokenClientInterceptor(security.token))
     return channel
+
+
+REFUSALS = (grpc.StatusCode.UNAUTHENTICATED, grpc.StatusCode.FAILED_PRECONDITION)
+
+
+def refused_for_good(exc: grpc.RpcError) -> bool:
+    """A wrong token or another run's config: retrying cannot help, the process should exit."""
+    return exc.code() in REFUSALS
 
 
 class Backoff:

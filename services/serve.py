@@ -6,8 +6,6 @@ import logging
 import signal
 import threading
 
-from grpc_health.v1 import health_pb2
-
 from muzero_core.networks import NetworkShape
 from muzero_core.self_play import env_spaces
 from services.actor import ActorService
@@ -56,7 +54,7 @@ def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprin
     except FingerprintMismatch as exc:
         log.error("%s", exc)
         return 2
-    servicer = ReplayServicer(config, fingerprint, store, metrics)
+    servicer = ReplayServicer(config, fingerprint, store, metrics, board=runtime.board)
     while True:
         try:
             servicer.rebuild()
@@ -70,15 +68,16 @@ def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprin
     pb_grpc.add_ReplayServicer_to_server(servicer, runtime.server)
     runtime.start(GRPC_SERVICE_NAMES["replay"])
     serving = True
-    while not runtime.stop_event.wait(2.0):  # health follows Redis
-        up = store.ping() is None
+    while not runtime.stop_event.wait(2.0):  # health follows Redis (a full one: see ReplayServicer)
+        problem = store.ping()
+        up = problem is None
         metrics.redis_up.set(int(up))
         if up != serving:
-            health = health_pb2.HealthCheckResponse
-            status = health.SERVING if up else health.NOT_SERVING
-            for name in ["", *GRPC_SERVICE_NAMES["replay"]]:
-                runtime.health.set(name, status)
-            log.warning("Redis is %s", "back" if up else "unreachable: replay NOT_SERVING")
+            if up:
+                runtime.board.clear("redis_unreachable")
+                log.warning("Redis is back")
+            else:
+                runtime.board.report("redis_unreachable", f"Redis is unreachable: {problem}")
             serving = up
     return 0
 
@@ -105,9 +104,10 @@ def serve(settings: ServiceSettings) -> int:
             service = kinds[settings.service](ServiceContext(settings, runtime, fingerprint, shape))
             runtime.start(GRPC_SERVICE_NAMES[settings.service])
             service.run()
-            if getattr(service, "fatal", None):
-                code = 1
     finally:
         runtime.stop(grace=3.0)
         log.info("%s stopped", settings.service)
+    if runtime.board.fatal:  # an essential thread died, or a peer refuses us for good
+        log.error("%s exits with an error: %s", settings.service, runtime.board.fatal)
+        code = 1
     return code

@@ -11,7 +11,8 @@ import grpc
 
 from muzero_core.inference import InferenceWeights, export_weights
 from muzero_core.networks import MuZeroNetwork, NetworkShape
-from services.runtime import Backoff
+from services.health_board import HealthBoard, essential_thread
+from services.runtime import Backoff, refused_for_good
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_state_dict
@@ -32,7 +33,8 @@ class Snapshot:
 
 class WeightsFollower:
     def __init__(self, channel: grpc.Channel, fingerprint: pb.ConfigFingerprint, shape: NetworkShape,
-                 stop: threading.Event, errors=None, min_interval_s: float = 0.0) -> None:
+                 stop: threading.Event, errors=None, min_interval_s: float = 0.0,
+                 board: HealthBoard | None = None) -> None:
         self.stub = pb_grpc.ParametersStub(channel)
         self.fingerprint = fingerprint
         self.shape = shape
@@ -43,11 +45,20 @@ class WeightsFollower:
         self.newest_version = 0  # the learner's newest, as last heard
         self.first = threading.Event()
         self._template = MuZeroNetwork(shape)
-        self.thread = threading.Thread(target=self._run, name="weights", daemon=True)
+        self.board = board  # told when the learner refuses us or this thread dies
+        self.thread = (essential_thread(board, "weights", self._run) if board is not None
+                       else threading.Thread(target=self._run, name="weights", daemon=True))
 
     def start(self) -> WeightsFollower:
         self.thread.start()
         return self
+
+    def _give_up(self, cause: str) -> None:
+        if self.board is not None:
+            self.board.fail(cause)  # NOT_SERVING, stop, non-zero exit
+        else:
+            log.error("%s", cause)
+            self.stop.set()
 
     def wait_first(self) -> Snapshot | None:
         """Block until the first weights arrive (or stop); None if stopped first."""
@@ -69,19 +80,19 @@ class WeightsFollower:
                 if self.errors is not None:
                     self.errors.labels(side="client", method="/muzero.v1.Parameters/GetWeights",
                                        code=code.name).inc()
-                if code in (grpc.StatusCode.FAILED_PRECONDITION, grpc.StatusCode.UNAUTHENTICATED):
-                    log.error("the learner refuses us: %s", exc.details())
-                else:
-                    log.warning("learner unavailable (%s); keeping weights version %d", code.name, since)
+                if refused_for_good(exc):  # a wrong token or another run: waiting cannot help
+                    self._give_up(f"the learner refuses us ({code.name}): {exc.details()}")
+                    return
+                log.warning("learner unavailable (%s); keeping weights version %d", code.name, since)
                 backoff.wait(self.stop)
                 continue
-            backoff.reset()
             self.newest_version = max(self.newest_version, reply.version)
             if reply.updated:
                 try:
                     state = decode_state_dict(reply.tensors, self._template.state_dict())
                 except WireError as exc:
                     log.error("ignoring malformed weights version %d: %s", reply.version, exc)
+                    backoff.wait(self.stop)  # asked again at once, it would answer the same
                     continue
                 network = MuZeroNetwork(self.shape)
                 network.load_state_dict(state)
@@ -93,3 +104,4 @@ class WeightsFollower:
                 self.first.set()
                 if self.min_interval_s:
                     self.stop.wait(self.min_interval_s)
+            backoff.reset()  # a usable answer

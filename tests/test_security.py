@@ -23,7 +23,7 @@ from service_helpers import (
     wait_for,
 )
 
-from muzero_core.checkpoint import load_latest, save_checkpoint
+from muzero_core.checkpoint import CheckpointError, load_latest, save_checkpoint
 from services.launcher import free_port
 from services.replay_store import RedisReplayStore
 from services.runtime import Security, ServiceRuntime, connect
@@ -146,6 +146,9 @@ def test_checkpoints_are_read_without_unpickling_code(tmp_path: Path) -> None:
     save_checkpoint(tmp_path, 1, {"learner": {"step": 1}})
     assert load_latest(tmp_path)[0]["learner"]["step"] == 1
     torch.save({"learner": Payload()}, tmp_path / "step_2.pt")
-    with pytest.raises(Exception, match="[Ww]eights only load failed|Unsupported"):
+    # refused like a corrupt one: the newest checkpoint that reads is the previous one
+    assert load_latest(tmp_path)[0]["learner"]["step"] == 1
+    (tmp_path / "step_1.pt").unlink()
+    with pytest.raises(CheckpointError, match="step_2.pt: .*([Ww]eights only load failed|Unsupported)"):
         load_latest(tmp_path)
     assert not Path("/tmp/pwned-by-checkpoint").exists()
