@@ -46,6 +46,13 @@ def _train(args: argparse.Namespace) -> int:
 
 
 def _bench(args: argparse.Namespace) -> int:
+    if args.what == "services":
+        from muzero_cli.bench_services import ACTOR_COUNTS, run_services_bench
+
+        counts = tuple(int(n) for n in args.actors.split(",")) if args.actors else ACTOR_COUNTS
+        print(json.dumps(run_services_bench(quick=args.quick, actor_counts=counts, seconds=args.seconds),
+                         indent=1))
+        return 0
     from muzero_cli.bench_command import run_benchmarks
 
     print(json.dumps(run_benchmarks(quick=args.quick), indent=1))
@@ -93,9 +100,19 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--quiet", action="store_true", help="no progress bar")
     train.set_defaults(func=_train)
 
-    bench = sub.add_parser("bench", help="time search, self-play, learner and batch building",
-                           description="Prints one JSON object of throughputs (single process).")
+    bench = sub.add_parser(
+        "bench", help="time search, self-play, learner and batch building; or the services",
+        description="`muzero bench`: one JSON object of the core's throughputs (one process). "
+        "`muzero bench services`: the distributed path on loopback (its own redis-server, the real "
+        "replay and learner services): replay ingest from 1-256 simulated actors while a sampler "
+        "takes batches, SampleBatch latency, the learner fed by replay against in-process, weights "
+        "latency to followers, Redis bytes per position.")
+    bench.add_argument("what", nargs="?", choices=["core", "services"], default="core",
+                       help="core (default) or services")
     bench.add_argument("--quick", action="store_true", help="shorter timings (for tests)")
+    bench.add_argument("--actors", help="services: simulated actor counts, comma-separated "
+                       "(default 1,8,64,256)")
+    bench.add_argument("--seconds", type=float, help="services: seconds per ingest measurement (default 8)")
     bench.set_defaults(func=_bench)
 
     from services.settings import add_serve_arguments

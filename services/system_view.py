@@ -97,7 +97,8 @@ def read_endpoints(path: Path) -> list[Endpoint]:
         raise ValueError(f"{path}: not a services file written by `muzero up` ({exc})") from exc
 
 
-def _health(address: str, timeout: float, tls_ca: bytes | None) -> tuple[str, str | None]:
+def check_health(address: str, timeout: float, tls_ca: bytes | None = None) -> tuple[str, str | None]:
+    """(SERVING / NOT_SERVING / UNREACHABLE ..., why it did not answer)."""
     if tls_ca is not None:
         channel = grpc.secure_channel(address, grpc.ssl_channel_credentials(root_certificates=tls_ca))
     else:
@@ -122,7 +123,7 @@ def _scrape(url: str, timeout: float) -> tuple[dict[str, float], str | None]:
 def _ask(endpoint: Endpoint, timeout: float, tls_ca: bytes | None) -> ServiceState:
     health, health_problem = ("UNKNOWN", None)
     if endpoint.grpc_address:
-        health, health_problem = _health(endpoint.grpc_address, timeout, tls_ca)
+        health, health_problem = check_health(endpoint.grpc_address, timeout, tls_ca)
     samples, metrics_problem = ({}, None)
     if endpoint.metrics_url:
         samples, metrics_problem = _scrape(endpoint.metrics_url, timeout)

@@ -1,0 +1,73 @@
+"""`muzero bench services`' load generator: its pre-encoded requests are the messages they stand
+for, and the games it pushes through a real replay (real gRPC, real Redis) arrive whole, once each."""
+
+from __future__ import annotations
+
+import threading
+
+import numpy as np
+from service_helpers import replay_server, wait_for
+
+from muzero_cli.bench_services import new_gate, record_games
+from muzero_cli.load_generator import (
+    ActorLoad,
+    SamplerLoad,
+    add_games_request,
+    request_parts,
+    run_actors,
+    run_sampler,
+)
+from services.wire import muzero_pb2 as pb
+from services.wire.codec import encode_game
+
+
+def test_a_spliced_request_is_the_message_it_stands_for() -> None:
+    game = record_games(1, steps=30)[0]
+    message = encode_game(game, game_key="", actor_id="bench", weights_version=7)
+    fingerprint = pb.ConfigFingerprint(env_id="CartPole-v1", observation_shape=[4], action_count=2)
+    head, rest = request_parts(fingerprint, message)
+    parsed = pb.AddGamesRequest.FromString(add_games_request(head, rest, b"k" * 32))
+    assert parsed.fingerprint == fingerprint and len(parsed.games) == 1
+    expected = pb.Game()
+    expected.CopyFrom(message)
+    expected.game_key = "k" * 32
+    assert parsed.games[0] == expected
+
+
+def run_gated(target, load, arrivals: int):
+    out = {}
+    worker = threading.Thread(target=lambda: out.update(target(load)))
+    worker.start()
+    wait_for(lambda: load.gate.ready.value == arrivals, 30, "the load's connections")
+    load.gate.go.set()
+    worker.join(60)
+    return out
+
+
+def test_generated_games_arrive_whole_and_once_each(redis_server) -> None:
+    recorded = record_games(3, steps=40)
+    templates = [encode_game(g, game_key="", actor_id="bench").SerializeToString() for g in recorded]
+    with replay_server(redis_server.url, ["replay_buffer_size=100000", "min_replay_positions=100",
+                                          "batch_size=16", "unroll_steps=5"]) as replay:
+        address = f"127.0.0.1:{replay.runtime.port}"
+        fingerprint = replay.fingerprint.SerializeToString()
+        load = ActorLoad(address, fingerprint, templates, 3, 0.0, new_gate(), 1.0)
+        pushed = run_gated(run_actors, load, 3)
+        assert pushed["errors"] == 0 and pushed["duplicates"] == 0 and pushed["acked_games"] > 10
+
+        stored = list(replay.store.load())
+        # acknowledged in the window or just after it: every acknowledgement is one stored game
+        assert len(stored) >= pushed["acked_games"]
+        keys = replay.store.client.hkeys(f"{replay.store.prefix}:keys")
+        assert len(keys) == len(set(keys)) == len(stored)
+        assert all(len(k) == 32 for k in keys)
+        by_start = {g.observations[0].tobytes(): g for g in recorded}
+        assert len(by_start) == len(recorded)
+        for _, game in stored:
+            original = by_start[game.observations[0].tobytes()]  # whole: every array as recorded
+            np.testing.assert_array_equal(game.observations, original.observations)
+            np.testing.assert_array_equal(game.actions, original.actions)
+            np.testing.assert_array_equal(game.policies, original.policies)
+
+        sampled = run_gated(run_sampler, SamplerLoad(address, fingerprint, 16, new_gate(), 0.5), 1)
+        assert sampled["batches"] > 0 and len(sampled["update_s"]) == sampled["batches"]
