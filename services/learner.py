@@ -22,6 +22,7 @@ from services.game_validation import GameRejected, check_batch
 from services.health_board import essential_thread
 from services.metrics import LOSS_TERMS, LearnerMetrics
 from services.runtime import Backoff, refused_for_good
+from services.wait_slots import UNLIMITED, WaitSlots
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_batch, encode_array, encode_state_dict
@@ -37,8 +38,9 @@ VERSION_RESERVE = 1000
 class ParametersServicer(pb_grpc.ParametersServicer):
     """Serves the newest published weights; readers long-poll for a newer version."""
 
-    def __init__(self, fingerprint: pb.ConfigFingerprint) -> None:
+    def __init__(self, fingerprint: pb.ConfigFingerprint, slots: WaitSlots = UNLIMITED) -> None:
         self.fingerprint = fingerprint
+        self.slots = slots  # long polls and streams beyond these answer at once / are refused
         self.current = pb.WeightsResponse(updated=False, version=0)
         self.changed = threading.Condition()
 
@@ -71,19 +73,24 @@ class ParametersServicer(pb_grpc.ParametersServicer):
 
     def GetWeights(self, request, context):
         self._check(request, context)
-        newer = self._newer(request.since_version, request.max_wait_s, context)
+        with self.slots.slot() as may_wait:  # without a slot: "nothing newer" at once
+            newer = self._newer(request.since_version, request.max_wait_s if may_wait else 0.0, context)
         if newer is None:
             return pb.WeightsResponse(updated=False, version=self.current.version)
         return newer
 
     def WatchWeights(self, request, context):
         self._check(request, context)
-        since = request.since_version
-        while context.is_active():
-            newer = self._newer(since, 5.0, context)
-            if newer is not None:
-                since = newer.version
-                yield newer
+        with self.slots.slot() as held:
+            if not held:
+                context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED,
+                              "too many callers waiting for weights: retry later, or long-poll GetWeights")
+            since = request.since_version
+            while context.is_active():
+                newer = self._newer(since, 5.0, context)
+                if newer is not None:
+                    since = newer.version
+                    yield newer
 
 
 class LearnerService:
@@ -99,7 +106,7 @@ class LearnerService:
         self.version = 0
         self._resume()
         self.metrics.training_step.set(self.learner.training_step)  # shown before serving starts
-        self.parameters = ParametersServicer(ctx.fingerprint)
+        self.parameters = ParametersServicer(ctx.fingerprint, ctx.runtime.wait_slots)
         pb_grpc.add_ParametersServicer_to_server(self.parameters, ctx.runtime.server)
         self.replay = ctx.replay_stub()
         self.publish()  # the first weights (and the gauges) are there before serving starts

@@ -36,6 +36,7 @@ from services.replay_store import (
     StoreFull,
     StoreUnavailable,
 )
+from services.wait_slots import UNLIMITED, WaitSlots
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_array, decode_game, encode_array, encode_batch
@@ -51,8 +52,10 @@ CLAIM_S = 60.0  # a game handed to a reanalyser is not handed to another for thi
 class ReplayServicer(pb_grpc.ReplayServicer):
     def __init__(self, config, fingerprint: pb.ConfigFingerprint, store: RedisReplayStore,
                  metrics: ReplayMetrics, insert_wait_s: float = 10.0,
-                 limits: GameLimits | None = None, board: HealthBoard | None = None) -> None:
+                 limits: GameLimits | None = None, board: HealthBoard | None = None,
+                 slots: WaitSlots = UNLIMITED) -> None:
         self.config = config
+        self.slots = slots  # rate-limited calls beyond these answer at once instead of waiting
         self.board = board  # where a full Redis is reported (health NOT_SERVING)
         self.limits = limits or GameLimits.from_config(config)
         self.fingerprint = fingerprint
@@ -164,12 +167,12 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         if len({key for key, *_ in games}) != len(games):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, "two games in one request share a game_key")
         deadline = time.monotonic() + self.insert_wait_s
-        with self.changed:
+        with self.slots.slot() as may_wait, self.changed:
             self._ensure_index(context)
             while (reason := self.limiter.insert_block_reason(self.buffer.num_positions)) is not None:
                 self.metrics.rate_limited.labels(side="insert").inc()
                 remaining = deadline - time.monotonic()
-                if remaining <= 0 or not context.is_active():
+                if not may_wait or remaining <= 0 or not context.is_active():
                     context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED, f"{reason}: retry later")
                 self.changed.wait(min(remaining, 1.0))
             try:
@@ -211,11 +214,11 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         if not 0 <= request.max_wait_s <= MAX_WAIT_S:
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"max_wait_s must be in [0, {MAX_WAIT_S}]")
         deadline = time.monotonic() + request.max_wait_s
-        with self.changed:
+        with self.slots.slot() as may_wait, self.changed:
             self._ensure_index(context)
             while (reason := self.limiter.sample_block_reason(self.buffer.num_positions)) is not None:
                 remaining = deadline - time.monotonic()
-                if remaining <= 0 or not context.is_active():
+                if not may_wait or remaining <= 0 or not context.is_active():
                     self.metrics.rate_limited.labels(side="sample").inc()
                     return pb.SampleBatchResponse(ready=False, reason=reason)
                 self.changed.wait(min(remaining, 0.5))

@@ -19,6 +19,7 @@ from grpc_health.v1 import health, health_pb2_grpc
 from prometheus_client import CollectorRegistry, Counter, start_http_server
 
 from services.health_board import HealthBoard
+from services.wait_slots import WaitSlots
 
 log = logging.getLogger("muzero.runtime")
 
@@ -49,9 +50,25 @@ def grpc_options(max_message_bytes: int) -> list[tuple[str, int]]:
             ("grpc.max_send_message_length", max_message_bytes)]
 
 
-def _same_kind(handler: grpc.RpcMethodHandler, unary: Callable, stream: Callable) -> grpc.RpcMethodHandler:
-    """A handler of the same kind as `handler`, running `unary` or `stream` instead."""
-    common = {"request_deserializer": handler.request_deserializer,
+def transport_limit(max_message_bytes: int) -> int:
+    """What the server's transport takes: a little over the limit, so that a request a little
+    over it gets a message saying so (INVALID_ARGUMENT) rather than only gRPC's
+    RESOURCE_EXHAUSTED; not twice it, since the bytes are held before the token is checked."""
+    return max_message_bytes + min(max_message_bytes, 4 << 20)
+
+
+UNPARSED = object()  # what a refused call gets as its request (None would read as a parse failure)
+
+
+def _unparsed(data: bytes) -> object:
+    return UNPARSED
+
+
+def _same_kind(handler: grpc.RpcMethodHandler, unary: Callable, stream: Callable,
+               parse: bool = True) -> grpc.RpcMethodHandler:
+    """A handler of the same kind as `handler`, running `unary` or `stream` instead; with
+    parse=False the request body is never deserialised."""
+    common = {"request_deserializer": handler.request_deserializer if parse else _unparsed,
               "response_serializer": handler.response_serializer}
     if handler.unary_unary:
         return grpc.unary_unary_rpc_method_handler(unary, **common)
@@ -84,7 +101,8 @@ class _ServerInterceptor(grpc.ServerInterceptor):
                 def deny_stream(request, context) -> Iterator:
                     deny(request, context)
                     yield from ()
-                return _same_kind(handler, deny, deny_stream)
+                # refused before the body is parsed: an unauthenticated peer costs no decoding
+                return _same_kind(handler, deny, deny_stream, parse=False)
         behavior = handler.unary_unary or handler.unary_stream
 
         def count(context) -> None:
@@ -119,6 +137,29 @@ class _ServerInterceptor(grpc.ServerInterceptor):
         return _same_kind(handler, unary, stream)
 
 
+class CheckOnlyHealth(health.HealthServicer):
+    """gRPC health without Watch: health needs no token (probes carry none), and each Watch
+    stream would hold a worker thread for as long as its client likes, so a few unauthenticated
+    streams could stall the service. Probes (muzero health, Kubernetes, Docker) use Check."""
+
+    def Watch(self, request, context, send_response_callback=None):
+        context.abort(grpc.StatusCode.UNIMPLEMENTED, "Health.Watch is not served: poll Health.Check")
+
+
+def _warn_about_exposure(name: str, address: str, bind: str, security: Security) -> None:
+    if bind in LOOPBACK:
+        return
+    if not security.protected:
+        log.warning("%s listens on %s without TLS or a token: anyone who can reach this address "
+                    "can call it (give --token-file or --tls-cert/--tls-key)", name, address)
+    elif not security.token:
+        log.warning("%s listens on %s with TLS but no token: the certificate is public, so anyone "
+                    "who can reach this address can call it (give --token-file too)", name, address)
+    elif not security.tls:
+        log.warning("%s listens on %s with a token but without TLS: the token crosses the network "
+                    "in plaintext, readable by anyone on the path (give --tls-cert/--tls-key)", name, address)
+
+
 class ServiceRuntime:
     """One service's server side. Register servicers on `.server`, then `start()`."""
 
@@ -132,12 +173,11 @@ class ServiceRuntime:
         self.server = grpc.server(
             futures.ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"{name}-grpc"),
             interceptors=[_ServerInterceptor(security.token, self.grpc_errors, max_message_bytes)],
-            # the transport takes twice the limit, so that a request a little over it gets a
-            # message saying so (INVALID_ARGUMENT) rather than only gRPC's RESOURCE_EXHAUSTED.
             # No SO_REUSEPORT (gRPC's default on Linux): a second server on a taken port would
             # bind too and silently get half of the first one's calls; here it fails to start.
-            options=[*grpc_options(2 * max_message_bytes), ("grpc.so_reuseport", 0)])
-        self.health = health.HealthServicer()
+            options=[*grpc_options(transport_limit(max_message_bytes)), ("grpc.so_reuseport", 0)])
+        self.wait_slots = WaitSlots.for_pool(workers)  # calls that may wait while holding a thread
+        self.health = CheckOnlyHealth()
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.server)
         self.stop_event = threading.Event()
         self.board = HealthBoard(self.health, self.registry, self.stop_event)
@@ -154,9 +194,7 @@ class ServiceRuntime:
             self.port = 0
         if self.port == 0:
             raise OSError(f"{name}: cannot bind gRPC to {address} (is another process listening there?)")
-        if bind not in LOOPBACK and not security.protected:
-            log.warning("%s listens on %s without TLS or a token: anyone who can reach this address "
-                        "can call it (give --token-file or --tls-cert/--tls-key)", name, address)
+        _warn_about_exposure(name, address, bind, security)
         self.metrics_port = None
         if metrics_port is not None:
             metrics_bind = bind if bind not in ("[::1]",) else "::1"
@@ -204,6 +242,9 @@ class _TokenClientInterceptor(grpc.UnaryUnaryClientInterceptor, grpc.UnaryStream
 def connect(target: str, security: Security, max_message_bytes: int) -> grpc.Channel:
     """A channel to `target`, with TLS and the token when the security settings have them."""
     options = grpc_options(max_message_bytes)
+    host = target.rsplit(":", 1)[0]
+    if security.token and not security.tls and host not in LOOPBACK:
+        log.warning("the token goes to %s in plaintext (no TLS): anyone on the path can read it", target)
     if security.tls:
         ca = (security.tls_ca or security.tls_cert).read_bytes()
         channel = grpc.secure_channel(target, grpc.ssl_channel_credentials(root_certificates=ca), options)

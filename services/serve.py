@@ -54,7 +54,8 @@ def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprin
     except FingerprintMismatch as exc:
         log.error("%s", exc)
         return 2
-    servicer = ReplayServicer(config, fingerprint, store, metrics, board=runtime.board)
+    servicer = ReplayServicer(config, fingerprint, store, metrics, board=runtime.board,
+                              slots=runtime.wait_slots)
     while True:
         try:
             servicer.rebuild()

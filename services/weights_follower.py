@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import logging
 import threading
+import time
 from dataclasses import dataclass
 
 import grpc
@@ -71,6 +72,7 @@ class WeightsFollower:
         backoff = Backoff(0.2, 5.0)
         while not self.stop.is_set():
             since = self.snapshot.version if self.snapshot else 0
+            asked = time.monotonic()
             try:
                 reply = self.stub.GetWeights(pb.GetWeightsRequest(
                     fingerprint=self.fingerprint, since_version=since, max_wait_s=POLL_WAIT_S),
@@ -87,6 +89,9 @@ class WeightsFollower:
                 backoff.wait(self.stop)
                 continue
             self.newest_version = max(self.newest_version, reply.version)
+            if not reply.updated and time.monotonic() - asked < POLL_WAIT_S / 2:
+                backoff.wait(self.stop)  # answered without waiting: the learner had no room to hold us
+                continue
             if reply.updated:
                 try:
                     state = decode_state_dict(reply.tensors, self._template.state_dict())

@@ -152,3 +152,34 @@ def test_checkpoints_are_read_without_unpickling_code(tmp_path: Path) -> None:
     with pytest.raises(CheckpointError, match="step_2.pt: .*([Ww]eights only load failed|Unsupported)"):
         load_latest(tmp_path)
     assert not Path("/tmp/pwned-by-checkpoint").exists()
+
+
+def test_an_unauthenticated_body_is_refused_before_it_is_parsed(redis_server) -> None:
+    with replay_server(redis_server.url, security=Security(token=TOKEN), client_security=Security()) as r:
+        channel = grpc.insecure_channel(f"127.0.0.1:{r.runtime.port}")
+        raw = channel.unary_unary("/muzero.v1.Replay/AddGames", request_serializer=None,
+                                  response_deserializer=None)
+        with pytest.raises(grpc.RpcError) as err:
+            raw(b"\xff\xff\xff\xff not a protobuf", timeout=5)  # a parse would fail (INTERNAL)
+        assert err.value.code() == grpc.StatusCode.UNAUTHENTICATED, err.value.details()
+        channel.close()
+        assert r.store.game_ids() == []
+
+
+def test_half_protected_links_beyond_loopback_are_logged(tmp_path, caplog) -> None:
+    cert, key = make_certificate(tmp_path)
+    with caplog.at_level(logging.WARNING, logger="muzero.runtime"):
+        ServiceRuntime("replay", "0.0.0.0", 0, None, Security(tls_cert=cert, tls_key=key), 1 << 20).stop(0)
+        assert "with TLS but no token: the certificate is public" in caplog.text
+        caplog.clear()
+        ServiceRuntime("replay", "0.0.0.0", 0, None, Security(token=TOKEN), 1 << 20).stop(0)
+        assert "with a token but without TLS: the token crosses the network in plaintext" in caplog.text
+        caplog.clear()
+        connect("10.11.12.13:50051", Security(token=TOKEN), 1 << 20).close()
+        assert "the token goes to 10.11.12.13:50051 in plaintext" in caplog.text
+        caplog.clear()
+        ServiceRuntime("replay", "0.0.0.0", 0, None,
+                       Security(token=TOKEN, tls_cert=cert, tls_key=key), 1 << 20).stop(0)
+        ServiceRuntime("replay", "127.0.0.1", 0, None, Security(token=TOKEN), 1 << 20).stop(0)
+        connect("127.0.0.1:50051", Security(token=TOKEN), 1 << 20).close()
+        assert caplog.text == ""

@@ -1,0 +1,107 @@
+"""Callers cannot take every gRPC worker thread: Health.Watch (which needs no token) is not served,
+and long polls or rate-limited calls beyond the pool's wait slots answer at once, so health and
+quick calls still answer while many callers wait. Real gRPC on loopback, real Redis."""
+
+from __future__ import annotations
+
+import time
+
+import grpc
+import numpy as np
+import pytest
+from grpc_health.v1 import health_pb2, health_pb2_grpc
+from service_helpers import SERVING, add_request, make_game
+
+from muzero_core.config import load_config
+from muzero_core.networks import MuZeroNetwork, NetworkShape
+from services.learner import ParametersServicer
+from services.metrics import ReplayMetrics
+from services.replay import ReplayServicer
+from services.replay_store import RedisReplayStore
+from services.runtime import Security, ServiceRuntime, connect
+from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
+from services.wire.fingerprint import make_fingerprint
+
+CONFIG = load_config("cartpole")
+FINGERPRINT = make_fingerprint(CONFIG, 4, 2)
+WORKERS = 8  # 6 wait slots, 2 threads kept for calls that do not wait
+
+
+def health_check(port: int, timeout: float = 2.0) -> int:
+    channel = connect(f"127.0.0.1:{port}", Security(), 1 << 20)
+    try:
+        return health_pb2_grpc.HealthStub(channel).Check(health_pb2.HealthCheckRequest(),
+                                                         timeout=timeout).status
+    finally:
+        channel.close()
+
+
+def test_health_watch_streams_and_long_polls_leave_the_learner_answering() -> None:
+    runtime = ServiceRuntime("learner", "127.0.0.1", 0, None, Security(), 1 << 20, workers=WORKERS)
+    params = ParametersServicer(FINGERPRINT, runtime.wait_slots)
+    pb_grpc.add_ParametersServicer_to_server(params, runtime.server)
+    runtime.start(["muzero.v1.Parameters"])
+    state = MuZeroNetwork(NetworkShape.from_config(CONFIG, 4, 2)).state_dict()
+    params.publish(1, 0, 0, state)
+    channel = connect(f"127.0.0.1:{runtime.port}", Security(), 64 << 20)
+    watches = []
+    try:
+        health = health_pb2_grpc.HealthStub(channel)
+        watches = [health.Watch(health_pb2.HealthCheckRequest()) for _ in range(2 * WORKERS)]
+        with pytest.raises(grpc.RpcError) as err:
+            next(watches[0])
+        assert err.value.code() == grpc.StatusCode.UNIMPLEMENTED
+        stub = pb_grpc.ParametersStub(channel)
+        polls = [stub.GetWeights.future(pb.GetWeightsRequest(fingerprint=FINGERPRINT, since_version=1,
+                                                             max_wait_s=30), timeout=40)
+                 for _ in range(2 * WORKERS)]
+        time.sleep(1.0)
+        started = time.monotonic()
+        assert health_check(runtime.port) == SERVING
+        quick = stub.GetWeights(pb.GetWeightsRequest(fingerprint=FINGERPRINT), timeout=2)
+        assert quick.updated and quick.version == 1
+        assert time.monotonic() - started < 2
+        params.publish(2, 1, 1, state)
+        replies = [p.result() for p in polls]
+        waited = [r for r in replies if r.updated]
+        assert len(waited) == runtime.wait_slots.limit == WORKERS - 2  # those held got version 2
+        assert all(r.version == 2 for r in waited)
+        assert all(not r.updated for r in replies if r not in waited)  # the rest: "nothing newer"
+    finally:
+        for watch in watches:
+            watch.cancel()
+        channel.close()
+        runtime.stop(0)
+
+
+def test_rate_limited_inserts_leave_sampling_answering(redis_server) -> None:
+    # one training step per environment step, no slack: inserts wait for samples
+    config = load_config("cartpole", ["min_replay_positions=1", "train_steps_per_env_step=1",
+                                      "rate_limit_slack=0"])
+    store = RedisReplayStore(redis_server.url, f"pool-{time.monotonic_ns()}", 500, 4, 2)
+    runtime = ServiceRuntime("replay", "127.0.0.1", 0, None, Security(), 8 << 20, workers=WORKERS)
+    servicer = ReplayServicer(config, FINGERPRINT, store, ReplayMetrics(runtime.registry),
+                              insert_wait_s=20, slots=runtime.wait_slots)
+    servicer.rebuild()
+    pb_grpc.add_ReplayServicer_to_server(servicer, runtime.server)
+    runtime.start(["muzero.v1.Replay"])
+    channel = connect(f"127.0.0.1:{runtime.port}", Security(), 8 << 20)
+    rng = np.random.default_rng(0)
+    try:
+        stub = pb_grpc.ReplayStub(channel)
+        stub.AddGames(add_request(FINGERPRINT, [("first", make_game(50, 0.0, rng))]), timeout=10)
+        waiting = [stub.AddGames.future(add_request(FINGERPRINT, [(f"w{i}", make_game(50, 0.0, rng))]),
+                                        timeout=30) for i in range(2 * WORKERS)]
+        time.sleep(1.0)
+        refused = [f for f in waiting if f.done()]
+        assert len(refused) == 2 * WORKERS - runtime.wait_slots.limit
+        assert all(f.exception().code() == grpc.StatusCode.RESOURCE_EXHAUSTED for f in refused)
+        started = time.monotonic()
+        assert health_check(runtime.port) == SERVING
+        batch = stub.SampleBatch(pb.SampleBatchRequest(fingerprint=FINGERPRINT, batch_size=8), timeout=2)
+        assert batch.ready and time.monotonic() - started < 2
+    finally:
+        channel.close()
+        runtime.stop(0)
+        store.clear()
