@@ -31,6 +31,7 @@ from services.wire.fingerprint import differences
 log = logging.getLogger("muzero.learner")
 
 METRICS_EVERY = 10
+SAMPLE_WAIT_S = 1.0  # how long replay may hold a SampleBatch for the rate limiter
 VERSION_FILE = "weights_version_reserved"
 VERSION_RESERVE = 1000
 
@@ -246,7 +247,8 @@ class LearnerService:
 
     def _next_batch(self, backoff: Backoff):
         request = pb.SampleBatchRequest(fingerprint=self.fingerprint, batch_size=self.config.batch_size,
-                                        max_wait_s=1.0)
+                                        max_wait_s=SAMPLE_WAIT_S)
+        asked = time.monotonic()
         try:
             reply = self.replay.SampleBatch(request, timeout=15, wait_for_ready=True)
         except grpc.RpcError as exc:
@@ -258,8 +260,10 @@ class LearnerService:
             self.metrics.waiting.inc()
             backoff.wait(self.runtime.stop_event)
             return None
-        if not reply.ready:  # replay waited max_wait_s: no backoff needed
+        if not reply.ready:
             self.metrics.waiting.inc()
+            if time.monotonic() - asked < SAMPLE_WAIT_S / 2:  # answered without waiting (replay busy)
+                backoff.wait(self.runtime.stop_event)
             return None
         try:
             batch = decode_batch(reply.batch)

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import redis
-from redis.backoff import ExponentialBackoff
+from redis.backoff import EqualJitterBackoff
 from redis.retry import Retry
 
 from muzero_core.game import GameRecord
@@ -115,7 +115,7 @@ class RedisReplayStore:
         self.action_count = action_count
         self.client = redis.Redis.from_url(
             url, socket_timeout=10, socket_connect_timeout=5, health_check_interval=10,
-            retry=Retry(ExponentialBackoff(cap=1.0, base=0.05), 3),
+            retry=Retry(EqualJitterBackoff(cap=1.0, base=0.05), 3),  # jitter: replicas do not retry in step
             retry_on_error=[redis.ConnectionError, redis.TimeoutError])
         self._add = self.client.register_script(ADD_GAME)
         self._update_targets = self.client.register_script(UPDATE_TARGETS)

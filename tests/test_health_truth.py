@@ -32,9 +32,10 @@ from test_poison import ScriptedReplay, tiny_batches
 
 from muzero_core.config import load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
+from services.actor import ActorService
 from services.context import ServiceContext
 from services.health_board import essential_thread
-from services.learner import LearnerService
+from services.learner import LearnerService, ParametersServicer
 from services.replay_store import RedisReplayStore
 from services.runtime import Security, ServiceRuntime, connect
 from services.settings import add_serve_arguments, settings_from_args
@@ -313,3 +314,86 @@ def test_the_learner_stops_when_its_priorities_thread_dies(tmp_path) -> None:
         runner.join(10)
         runtime.stop(0)
         replay.stop(0)
+
+
+def test_reanalysis_refused_by_replay_exits_instead_of_retrying(tmp_path) -> None:
+    class Refusing(ScriptedReplay):
+        def GetGameForReanalysis(self, request, context):
+            self.calls += 1
+            context.abort(grpc.StatusCode.UNAUTHENTICATED, "missing or wrong token (scripted)")
+
+    params = ParametersServicer(make_fingerprint(load_config("cartpole", TINY), 4, 2))
+    params.publish(1, 0, 0, MuZeroNetwork(SHAPE).state_dict())
+    learner = serve(params, pb_grpc.add_ParametersServicer_to_server)
+    refusing = Refusing(pb.Batch())
+    replay = serve(refusing, pb_grpc.add_ReplayServicer_to_server)
+    reanalyze = start_service("reanalyze", tmp_path, replay_port=replay.port, learner_port=learner.port)
+    try:
+        code = reanalyze.process.wait(60)
+        assert code == 1, reanalyze.log()[-2000:]
+        assert "replay refuses reanalysis (UNAUTHENTICATED)" in reanalyze.log()
+        assert refusing.calls == 1
+    finally:
+        reanalyze.kill()
+        replay.stop(0)
+        learner.stop(0)
+
+
+def test_the_weights_thread_dying_takes_the_service_down() -> None:
+    params = ParametersServicer(make_fingerprint(load_config("cartpole"), 4, 2))
+    learner, own, follower, channel = follower_against(params)
+    try:
+        def bug(*args, **kwargs):
+            raise ValueError("a bug")  # not an RpcError
+        follower.stub.GetWeights = bug
+        follower.start()
+        follower.thread.join(10)
+        assert own.board.fatal == "thread 'weights' died: ValueError: a bug"
+        assert follower.wait_first() is None  # those waiting for weights are released
+        assert health_status(own.port) == NOT_SERVING
+    finally:
+        channel.close()
+        learner.stop(0)
+        own.stop(0)
+
+
+def test_the_actor_stops_when_its_push_thread_dies(tmp_path) -> None:
+    class Accepting(ScriptedReplay):
+        def AddGames(self, request, context):
+            self.calls += 1
+            return pb.AddGamesResponse(stored=len(request.games))
+
+    config = load_config("cartpole", TINY)
+    params = ParametersServicer(make_fingerprint(config, 4, 2))
+    params.publish(1, 0, 0, MuZeroNetwork(NetworkShape.from_config(config, 4, 2)).state_dict())
+    learner = serve(params, pb_grpc.add_ParametersServicer_to_server)
+    accepting = Accepting(pb.Batch())
+    replay = serve(accepting, pb_grpc.add_ReplayServicer_to_server)
+    parser = argparse.ArgumentParser()
+    add_serve_arguments(parser)
+    settings = settings_from_args(parser.parse_args([
+        "actor", "--grpc-port", "0", "--metrics-port", "0", "--replay-address", f"127.0.0.1:{replay.port}",
+        "--learner-address", f"127.0.0.1:{learner.port}", "--out", str(tmp_path),
+        *[x for item in TINY for x in ("--set", item)]]))
+    runtime = ServiceRuntime("actor", "127.0.0.1", 0, None, Security(), settings.max_message_bytes)
+    service = ActorService(ServiceContext(settings, runtime, make_fingerprint(config, 4, 2),
+                                          NetworkShape.from_config(config, 4, 2)))
+    runtime.start([])
+    runner = threading.Thread(target=service.run)
+    try:
+        runner.start()
+        wait_for(lambda: accepting.calls >= 1, 60, "a first game pushed")
+
+        def bug(*args, **kwargs):
+            raise RuntimeError("a bug")  # not an RpcError
+        service.replay.AddGames = bug  # the next game's push raises
+        runner.join(60)
+        assert not runner.is_alive(), "the actor played on without its push thread"
+        assert runtime.board.fatal == "thread 'push' died: RuntimeError: a bug"
+        assert health_status(runtime.port) == NOT_SERVING
+    finally:
+        runtime.stop_event.set()
+        runner.join(10)
+        runtime.stop(0)
+        replay.stop(0)
+        learner.stop(0)
