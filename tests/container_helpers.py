@@ -135,18 +135,18 @@ def container_ip(state: dict, network: str) -> set[str]:
     return {found["IPAddress"]} if found.get("IPAddress") else set()
 
 
-def prometheus_query(port: int, expr: str) -> list[dict]:
-    url = f"http://127.0.0.1:{port}/api/v1/query?" + urllib.parse.urlencode({"query": expr})
+def prometheus_query(port: int, expr: str, host: str = "127.0.0.1") -> list[dict]:
+    url = f"http://{host}:{port}/api/v1/query?" + urllib.parse.urlencode({"query": expr})
     with urllib.request.urlopen(url, timeout=5) as reply:
         body = json.load(reply)
     assert body.get("status") == "success", body
     return body["data"]["result"]
 
 
-def prometheus_value(port: int, expr: str) -> float | None:
+def prometheus_value(port: int, expr: str, host: str = "127.0.0.1") -> float | None:
     """The single value of `expr`, or None while Prometheus has no sample (or is not up)."""
     try:
-        result = prometheus_query(port, expr)
+        result = prometheus_query(port, expr, host)
     except OSError:
         return None
     return float(result[0]["value"][1]) if result else None
