@@ -1,0 +1,145 @@
+"""How a LunarLander run's greedy policy ends its episodes: landed (the final reward is +100, the
+lander at rest), crashed (-100: body contact or out of bounds) or timed out (the 1,000-step
+limit), from a checkpoint of `muzero train`.
+
+The episodes are played by `muzero_core.self_play.evaluate` itself (the same greedy search as the
+run's eval.csv; seeds 10,000 + i as there at step 0): each environment it makes is wrapped to
+record how its episode ended, nothing else changes.
+
+    .venv/bin/python bench/lunarlander_outcomes.py RUN_DIR [--checkpoint PATH] [--episodes 20]
+
+Prints one JSON object: counts and shares per outcome; per outcome the mean return and length,
+how many ended with a leg on the ground and the mean final height (observation[1], 0 at the
+pad): a timed-out lander on the ground is sliding or rocking, one above it hovers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from muzero_core import self_play
+from muzero_core.checkpoint import load_latest
+from muzero_core.config import MuZeroConfig
+from muzero_core.inference import InferenceWeights, export_weights
+from muzero_core.networks import MuZeroNetwork, NetworkShape
+
+LANDED, CRASHED, TIMED_OUT, OTHER = "landed", "crashed", "timed_out", "other"
+
+
+@dataclass
+class Episode:
+    outcome: str
+    length: int
+    total: float
+    final_reward: float
+    on_ground: bool  # a leg touching at the end (LunarLander's observation[6:8])
+    height: float  # observation[1] at the end: 0 is the pad's height
+
+
+def classify(final_reward: float, terminated: bool, truncated: bool) -> str:
+    """LunarLander sets the last reward to exactly +100 (at rest) or -100 (crash, out of bounds)
+    when it terminates; a truncation is the time limit."""
+    if terminated and final_reward == 100.0:
+        return LANDED
+    if terminated and final_reward == -100.0:
+        return CRASHED
+    if truncated:
+        return TIMED_OUT
+    return OTHER
+
+
+class OutcomeRecorder(gym.Wrapper):
+    """Records each finished episode of the wrapped environment into `episodes`."""
+
+    def __init__(self, env: gym.Env, episodes: list[Episode]) -> None:
+        super().__init__(env)
+        self.episodes = episodes
+        self.length, self.total = 0, 0.0
+
+    def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
+        self.length, self.total = 0, 0.0
+        return self.env.reset(**kwargs)
+
+    def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        self.length += 1
+        self.total += float(reward)
+        if terminated or truncated:
+            self.episodes.append(Episode(classify(float(reward), bool(terminated), bool(truncated)),
+                                         self.length, self.total, float(reward),
+                                         bool(obs[6] > 0.5 or obs[7] > 0.5), float(obs[1])))
+        return obs, reward, terminated, truncated, info
+
+
+@contextlib.contextmanager
+def recorded_envs(episodes: list[Episode]) -> Iterator[None]:
+    """`self_play.make_env` wrapped with an OutcomeRecorder while the block runs."""
+    original = self_play.make_env
+    self_play.make_env = lambda config: OutcomeRecorder(original(config), episodes)
+    try:
+        yield
+    finally:
+        self_play.make_env = original
+
+
+def load_weights(run_dir: Path, checkpoint: Path | None) -> tuple[MuZeroConfig, InferenceWeights, int]:
+    from muzero_cli.embedded_trainer import load_run_config
+
+    config = load_run_config(run_dir)
+    if checkpoint is not None:
+        import torch
+
+        state = torch.load(checkpoint, weights_only=True, map_location="cpu")["learner"]
+    else:
+        found = load_latest(run_dir / "checkpoints")
+        if found is None:
+            raise SystemExit(f"{run_dir}: no checkpoint in checkpoints/")
+        state = found[0]["learner"]
+    obs_dim, actions = self_play.env_spaces(config)
+    network = MuZeroNetwork(NetworkShape.from_config(config, obs_dim, actions))
+    network.load_state_dict(state["model"])
+    network.eval()
+    return config, export_weights(network), int(state["step"])
+
+
+def summarise(episodes: list[Episode]) -> dict[str, Any]:
+    out: dict[str, Any] = {"episodes": len(episodes),
+                           "mean_return": round(float(np.mean([e.total for e in episodes])), 1)}
+    for outcome in (LANDED, CRASHED, TIMED_OUT, OTHER):
+        chosen = [e for e in episodes if e.outcome == outcome]
+        out[outcome] = {"count": len(chosen), "share": round(len(chosen) / len(episodes), 3)}
+        if chosen:
+            out[outcome]["mean_return"] = round(float(np.mean([e.total for e in chosen])), 1)
+            out[outcome]["mean_length"] = round(float(np.mean([e.length for e in chosen])), 1)
+            out[outcome]["on_ground"] = sum(e.on_ground for e in chosen)
+            out[outcome]["mean_final_height"] = round(float(np.mean([e.height for e in chosen])), 3)
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("run_dir", type=Path, help="a run directory of `muzero train`")
+    parser.add_argument("--checkpoint", type=Path, help="a step_N.pt (default: the run's newest)")
+    parser.add_argument("--episodes", type=int, default=20)
+    parser.add_argument("--seed", type=int, default=10_000, help="episode i plays seed SEED + i")
+    args = parser.parse_args()
+    config, weights, step = load_weights(args.run_dir, args.checkpoint)
+    episodes: list[Episode] = []
+    with recorded_envs(episodes):
+        returns = self_play.evaluate(config, weights, args.episodes, args.seed)
+    assert len(episodes) == len(returns)
+    print(json.dumps({"run_dir": str(args.run_dir), "step": step, **summarise(episodes)}))
+
+
+if __name__ == "__main__":
+    main()
