@@ -5,7 +5,6 @@ Every 10 steps it appends the loss terms to OUT/learner_metrics.csv."""
 
 from __future__ import annotations
 
-import csv
 import logging
 import os
 import queue
@@ -15,6 +14,7 @@ import time
 import grpc
 import torch
 
+from muzero_core import csv_rows
 from muzero_core.checkpoint import load_latest, remove_temporaries, save_checkpoint
 from muzero_core.learner import Learner
 from services.context import ServiceContext
@@ -158,7 +158,7 @@ class LearnerService:
         new = not path.exists()
         try:
             with open(path, "a", newline="") as f:
-                writer = csv.writer(f)
+                writer = csv_rows.writer(f)
                 if new:
                     writer.writerow(["step", "training_step", "wall_s", "version", *LOSS_TERMS,
                                      "target_age"])
