@@ -185,7 +185,8 @@ def test_the_run_folder_has_the_config_with_run_info_and_a_current_reward_plot(r
     rows = len((out / "eval.csv").read_text().splitlines())
     wait_for(lambda: len((out / "eval.csv").read_text().splitlines()) > rows, 120, "another evaluation")
     wait_for(lambda: (out / "reward.png").stat().st_mtime_ns > drawn, 30, "reward.png redrawn")
-    assert b"\r\n" not in (out / "eval.csv").read_bytes()
+    for name in ("eval.csv", "learner_metrics.csv"):  # the paper's line ends, not csv's default
+        assert b"\r\n" not in (out / name).read_bytes() and (out / name).read_bytes().count(b"\n") > 1
 
 
 def test_ctrl_c_pushes_every_finished_game_and_says_what_each_actor_did(running_up, redis_server) -> None:
