@@ -2,13 +2,17 @@
 
 The table: for each variant and environment, the mean and standard deviation of the evaluation
 rewards at training steps >= (final step - 500) of every seed, pooled over the seeds (the paper
-pooled its test rewards over training steps 9,500-10,000 of all runs the same way); numpy's std
-(ddof=0). The figures: MuZero against the reconstruction, consistency, hybrid and pretrained
-agents, each curve the mean over seeds with a band of +-1 std across seeds. And, since an easy
+pooled its test rewards over training steps 9,500-10,000 of all runs the same way); the std with
+ddof=1, pandas' default, as the paper's table script took it; beside it a seed-level 95% bootstrap
+interval of the mean (each seed's mean over the window, resampled). Comparisons with MuZero: a
+two-sided exact permutation test of the seeds' values, Holm's correction over every comparison
+of the report, Cohen's d; "established" only where the corrected p is below 0.05. The figures:
+MuZero against the reconstruction, consistency, hybrid and pretrained agents, each curve the mean
+over seeds with a band of +-1 std across seeds (ddof=1). And, since an easy
 environment saturates the final window (every variant at CartPole's 500), a learning-speed table:
 each seed's mean reward over its whole curve (the area under it per evaluation) and the first
-training step at which it reached a threshold reward. Writes report.md, table.csv, speed.csv and
-figures/*.png into --out (default RESULTS_DIR).
+training step at which it reached a threshold reward. Writes report.md, table.csv, speed.csv,
+comparisons.csv and figures/*.png into --out (default RESULTS_DIR).
 
 Run folders (of `muzero train` or `muzero up`: config.yaml and eval.csv) can be given instead of a
 results folder: each is one seed of the paper's variant its config is, so runs of one variant
@@ -27,7 +31,14 @@ import numpy as np
 from muzero_cli.experiments.grid import markdown_label, paper_label, plot_label
 from muzero_cli.experiments.layout import Curve, CurveSet, find_curve_sets, read_curve, seed_statistics
 from muzero_cli.run_info import RUN_INFO_KEY
-from muzero_cli.statistics import permutation_p_value
+from muzero_cli.statistics import (
+    bootstrap_interval,
+    cohens_d,
+    holm,
+    permutation_p_value,
+    sample_std,
+    smallest_p_value,
+)
 from muzero_core import csv_rows
 from muzero_core.config import ConfigError, MuZeroConfig, from_dict, read_yaml
 
@@ -77,11 +88,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 @dataclass(frozen=True)
 class FinalStats:
     mean: float
-    std: float  # over every pooled value (ddof=0)
+    std: float  # over every pooled value (ddof=1)
     values: int  # evaluations pooled
     seeds: int
     final_step: int
-    seed_mean_std: float  # std of the seeds' own means (ddof=0)
+    seed_mean_std: float  # std of the seeds' own means (ddof=1)
+    seed_means: list[float]
+    interval: tuple[float, float]  # 95% bootstrap interval of the mean of the seeds' means
 
 
 def final_window_stats(curves: list[Curve], window: int = WINDOW) -> FinalStats:
@@ -97,16 +110,16 @@ def final_window_stats(curves: list[Curve], window: int = WINDOW) -> FinalStats:
         finals.append(final)
     if not pooled:
         nan = float("nan")
-        return FinalStats(nan, nan, 0, 0, 0, nan)
-    return FinalStats(float(np.mean(pooled)), float(np.std(pooled)), len(pooled), len(seed_means),
-                      max(finals), float(np.std(seed_means)))
+        return FinalStats(nan, nan, 0, 0, 0, nan, [], (nan, nan))
+    return FinalStats(float(np.mean(pooled)), sample_std(pooled), len(pooled), len(seed_means),
+                      max(finals), sample_std(seed_means), seed_means, bootstrap_interval(seed_means))
 
 
 @dataclass(frozen=True)
 class SpeedStats:
     seed_means: list[float]  # each seed's mean reward over all its evaluations
     curve_mean: float  # their mean
-    curve_std: float  # their std (ddof=0)
+    curve_std: float  # their std (ddof=1)
     threshold: float
     reached: int  # seeds whose curve reached the threshold
     seeds: int
@@ -120,7 +133,7 @@ def learning_speed(curves: list[Curve], threshold: float) -> SpeedStats:
     firsts = [s for s in (next((s for s, r in c.items() if r >= threshold), None) for c in curves)
               if s is not None]
     nan = float("nan")
-    return SpeedStats(means, float(np.mean(means)) if means else nan, float(np.std(means)) if means else nan,
+    return SpeedStats(means, float(np.mean(means)) if means else nan, sample_std(means),
                       threshold, len(firsts), len(curves), float(np.median(firsts)) if firsts else nan)
 
 
@@ -272,8 +285,11 @@ def _plot_figure(path: Path, title: str, curves: list[Key],
 def _cell(stats: FinalStats, best: bool) -> str:
     if stats.values == 0:
         return "–"
-    text = f"{stats.mean:.2f} ± {stats.std:.2f}"
-    return (f"**{text}**" if best else text) + f" ({stats.seeds})"
+    std = "–" if math.isnan(stats.std) else f"{stats.std:.2f}"
+    text = f"{stats.mean:.2f} ± {std}"
+    low, high = stats.interval
+    interval = "" if stats.seeds < 2 else f" [{low:.1f}, {high:.1f}]"
+    return (f"**{text}**" if best else text) + f" ({stats.seeds}){interval}"
 
 
 def _compute_rows(items: list[CurveSet]) -> list[str]:
@@ -295,27 +311,20 @@ def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key],
         return []
     speed = {(g, e, t): learning_speed(_curves_of(items[(g, e, t)]), thresholds[e])
              for g, t in keys for e in marked if (g, e, t) in items}
-    # is a variant's whole-run mean above MuZero's by more than relabelling its seeds would give?
-    muzero = {e: speed[(DEFAULT[0], e, DEFAULT[1])] for e in marked if (DEFAULT[0], e, DEFAULT[1]) in speed}
-    p_values = {(g, e, t): permutation_p_value(muzero[e].seed_means, v.seed_means)
-                for (g, e, t), v in speed.items() if (g, t) != DEFAULT and e in muzero}
     with open(out / "speed.csv", "w", newline="") as f:
         writer = csv_rows.writer(f)
         writer.writerow(["variant", "group", "weight", "env", "curve_mean", "curve_std", "threshold",
-                         "reached", "seeds", "median_first_step", "p_above_muzero"])
+                         "reached", "seeds", "median_first_step"])
         for (g, e, t), v in speed.items():
             writer.writerow([_label(items[(g, e, t)]), g, t, e, v.curve_mean, v.curve_std, v.threshold,
-                             v.reached, v.seeds, v.median_step, p_values.get((g, e, t), float("nan"))])
+                             v.reached, v.seeds, v.median_step])
     lines = ["## Learning speed", "",
              "Mean reward over the whole run (each seed's mean over all its evaluations, then mean ± "
              "std across seeds), and the median over seeds of the first training step whose "
-             "evaluation reached the mark (in brackets: seeds that reached it). p: the one-sided "
-             "permutation test of the seeds' whole-run means against MuZero's (the share of "
-             "relabellings of the pooled seeds whose difference is at least the observed one; the "
-             "smallest possible p is 1 / C(n + m, n): 0.004 for 5 seeds against 5, 0.05 for 3 "
-             "against 3).", "",
-             "| | " + " | ".join(f"{e}: whole-run mean | p | first step >= {thresholds[e]:g}"
-                                 for e in marked) + " |", "| --- |" + " --- | --- | --- |" * len(marked)]
+             "evaluation reached the mark (in brackets: seeds that reached it). The tests against "
+             "MuZero are under Comparisons.", "",
+             "| | " + " | ".join(f"{e}: whole-run mean | first step >= {thresholds[e]:g}"
+                                 for e in marked) + " |", "| --- |" + " --- | --- |" * len(marked)]
     for g, t in keys:
         present = [e for e in marked if (g, e, t) in items]
         if not present:
@@ -324,13 +333,75 @@ def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key],
         for e in marked:
             v = speed.get((g, e, t))
             if v is None:
-                cells += ["–", "–", "–"]
+                cells += ["–", "–"]
                 continue
             first = "never" if v.reached == 0 else f"{v.median_step:.0f}"
-            p = p_values.get((g, e, t))
-            cells += [f"{v.curve_mean:.2f} ± {v.curve_std:.2f}", "–" if p is None else f"{p:.3f}",
-                      f"{first} ({v.reached}/{v.seeds})"]
+            std = "–" if math.isnan(v.curve_std) else f"{v.curve_std:.2f}"
+            cells += [f"{v.curve_mean:.2f} ± {std}", f"{first} ({v.reached}/{v.seeds})"]
         lines.append(f"| {markdown_label(_label(items[(g, present[0], t)]))} | " + " | ".join(cells) + " |")
+    return lines + [""]
+
+
+ALPHA = 0.05
+
+
+def _comparisons_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key], envs: list[str],
+                         stats: dict[tuple[str, str, str], FinalStats], out: Path) -> list[str]:
+    """Every variant against MuZero on each environment, on two seed-level metrics: the mean over
+    the final window and the mean over the whole run. Two-sided exact permutation tests, Holm's
+    correction over all of them at once, Cohen's d."""
+    rows = []
+    for e in envs:
+        base_key = (DEFAULT[0], e, DEFAULT[1])
+        if base_key not in items:
+            continue
+        base = {"final": stats[base_key].seed_means,
+                "whole run": learning_speed(_curves_of(items[base_key]), math.inf).seed_means}
+        for g, t in keys:
+            if (g, t) == DEFAULT or (g, e, t) not in items:
+                continue
+            other = {"final": stats[(g, e, t)].seed_means,
+                     "whole run": learning_speed(_curves_of(items[(g, e, t)]), math.inf).seed_means}
+            for metric in ("final", "whole run"):
+                a, b = base[metric], other[metric]
+                rows.append({"env": e, "variant": _label(items[(g, e, t)]), "metric": metric,
+                             "seeds": len(b), "muzero_seeds": len(a), "mean": float(np.mean(b)),
+                             "std": sample_std(b), "muzero_mean": float(np.mean(a)),
+                             "muzero_std": sample_std(a),
+                             "difference": float(np.mean(b) - np.mean(a)), "d": cohens_d(a, b),
+                             "p": permutation_p_value(a, b, two_sided=True),
+                             "smallest_p": smallest_p_value(len(a), len(b)) if a and b else float("nan")})
+    if not rows:
+        return []
+    for row, adjusted in zip(rows, holm([r["p"] for r in rows]), strict=True):
+        row["p_holm"] = adjusted
+        if adjusted < ALPHA:
+            row["verdict"] = "established"
+        else:
+            row["verdict"] = f"not established with {row['seeds']} and {row['muzero_seeds']} seeds"
+            if row["smallest_p"] >= ALPHA:
+                row["verdict"] += f" (the smallest possible p is {row['smallest_p']:.3g})"
+    fields = list(rows[0])
+    with open(out / "comparisons.csv", "w", newline="") as f:
+        writer = csv_rows.dict_writer(f, fields)
+        writer.writeheader()
+        writer.writerows(rows)
+
+    def num(x: float, digits: int = 2) -> str:
+        return "–" if math.isnan(x) else f"{x:.{digits}f}"
+
+    lines = ["## Comparisons with MuZero", "",
+             "Each seed gives one number: its mean reward over the final window (final) or over all its "
+             f"evaluations (whole run). Mean ± std over seeds (ddof=1); p: two-sided exact permutation "
+             f"test of the seeds' numbers; Holm: corrected over the {len(rows)} tests of this table; d: "
+             f"Cohen's d. A difference is established where the corrected p is below {ALPHA}.", "",
+             "| env | variant | metric | seeds | variant | MuZero | difference | d | p | p (Holm) | |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for r in rows:
+        lines.append(f"| {r['env']} | {markdown_label(r['variant'])} | {r['metric']} | {r['seeds']} vs "
+                     f"{r['muzero_seeds']} | {num(r['mean'])} ± {num(r['std'])} | {num(r['muzero_mean'])} ± "
+                     f"{num(r['muzero_std'])} | {r['difference']:+.2f} | {num(r['d'])} | {num(r['p'], 3)} | "
+                     f"{num(r['p_holm'], 3)} | {r['verdict']} |")
     return lines + [""]
 
 
@@ -353,13 +424,13 @@ def write_report(results: Path | list[Path], out: Path, window: int = WINDOW,
     with open(out / "table.csv", "w", newline="") as f:
         writer = csv_rows.writer(f)
         writer.writerow(["variant", "group", "weight", "env", "mean", "std", "values", "seeds",
-                         "final_step", "seed_mean_std"])
+                         "final_step", "seed_mean_std", "seed_mean_ci_low", "seed_mean_ci_high"])
         for g, t in keys:
             for env in envs:
                 if (g, env, t) in items:
                     s = stats[(g, env, t)]
                     writer.writerow([_label(items[(g, env, t)]), g, t, env, s.mean, s.std, s.values,
-                                     s.seeds, s.final_step, s.seed_mean_std])
+                                     s.seeds, s.final_step, s.seed_mean_std, *s.interval])
 
     best = {}
     for env in envs:
@@ -370,7 +441,9 @@ def write_report(results: Path | list[Path], out: Path, window: int = WINDOW,
              "## Table", "",
              f"Mean ± std of total reward over the final {window} training steps (every evaluation "
              f"at a training step >= final - {window} of every seed, pooled over the seeds; each "
-             "evaluation is the mean of a few greedy episodes). In brackets: seeds. Bold: the "
+             "evaluation is the mean of a few greedy episodes), std with ddof=1 as the paper's table "
+             "script (pandas) takes it. In round brackets: seeds; in square brackets: the 95% bootstrap "
+             "interval of the mean of the seeds' own means (seed-level; 10,000 resamples). Bold: the "
              "best mean per environment.", "",
              "| | " + " | ".join(envs) + " |", "| --- |" + " --- |" * len(envs)]
     for g, t in keys:
@@ -379,7 +452,7 @@ def write_report(results: Path | list[Path], out: Path, window: int = WINDOW,
                  for e in envs]
         lines.append(f"| {markdown_label(label)} | " + " | ".join(cells) + " |")
     lines += ["", *_speed_section(items, keys, envs, THRESHOLDS if thresholds is None else thresholds, out),
-              "## Figures", ""]
+              *_comparisons_section(items, keys, envs, stats, out), "## Figures", ""]
     for name, title, curves in _figure_plan(items):
         png = out / "figures" / f"{name}.png"
         if _plot_figure(png, title, curves, items, envs):

@@ -64,3 +64,21 @@ def cohens_d(base: list[float], other: list[float]) -> float:
     pooled = ((len(base) - 1) * np.var(base, ddof=1) + (len(other) - 1) * np.var(other, ddof=1)) / (
         len(base) + len(other) - 2)
     return float((np.mean(other) - np.mean(base)) / math.sqrt(pooled)) if pooled > 0 else float("nan")
+
+
+def sample_std(values: list[float]) -> float:
+    """The std with ddof=1 (pandas' default, the paper's table script's); NaN below 2 values."""
+    return float(np.std(values, ddof=1)) if len(values) > 1 else float("nan")
+
+
+def bootstrap_interval(values: list[float], level: float = 0.95, draws: int = 10000,
+                       seed: int = 0) -> tuple[float, float]:
+    """Percentile bootstrap interval of the mean: resample the values with replacement `draws`
+    times (seeded), take the (1 - level) / 2 and (1 + level) / 2 quantiles of the means."""
+    if not values:
+        return float("nan"), float("nan")
+    a = np.asarray(values, np.float64)
+    rng = np.random.default_rng(seed)
+    means = a[rng.integers(0, len(a), (draws, len(a)))].mean(axis=1)
+    low, high = np.quantile(means, [(1 - level) / 2, (1 + level) / 2])
+    return float(low), float(high)

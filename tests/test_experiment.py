@@ -167,27 +167,40 @@ def test_report_mean_and_std_match_a_hand_computation(tmp_path: Path) -> None:
 
     pooled = [30, 40, 50, 200, 300, 400]  # training steps 500..1000 of both seeds
     mean = sum(pooled) / 6
-    std = math.sqrt(sum((x - mean) ** 2 for x in pooled) / 6)
-    assert (mean, round(std, 2)) == (170.0, 142.36)
+    std = math.sqrt(sum((x - mean) ** 2 for x in pooled) / 5)  # ddof=1, as pandas and the paper
+    assert (mean, round(std, 2)) == (170.0, 155.95)
     table = {r["variant"]: r for r in rows(results / "table.csv")}
     assert float(table["MuZero"]["mean"]) == pytest.approx(mean)
     assert float(table["MuZero"]["std"]) == pytest.approx(std)
     assert table["MuZero"]["values"] == "6" and table["MuZero"]["seeds"] == "2"
-    assert float(table["MuZero"]["seed_mean_std"]) == pytest.approx(130.0)  # means 40 and 300
+    assert float(table["MuZero"]["seed_mean_std"]) == pytest.approx(130.0 * math.sqrt(2))  # means 40, 300
+    # two seeds: the bootstrap means are 40, 170 and 300 (1/4, 1/2, 1/4), so 95% spans [40, 300]
+    interval = (float(table["MuZero"]["seed_mean_ci_low"]), float(table["MuZero"]["seed_mean_ci_high"]))
+    assert interval == (40, 300)
     assert float(table["l^g + l^c"]["mean"]) == pytest.approx(3.0)
-    assert "| MuZero | **170.00 ± 142.36** (2) |" in report.read_text()
+    assert "| MuZero | **170.00 ± 155.95** (2) [40.0, 300.0] |" in report.read_text()
     assert (results / "figures" / "hybrid.png").read_bytes()[:8] == PNG
 
     # learning speed: whole-curve means 1150/6 and 2000/6; the mark 35 first reached at 499 and 250
     speed = {r["variant"]: r for r in rows(results / "speed.csv")}
     seed_means = [1150 / 6, 2000 / 6]
     assert float(speed["MuZero"]["curve_mean"]) == pytest.approx(sum(seed_means) / 2)
-    assert float(speed["MuZero"]["curve_std"]) == pytest.approx(abs(seed_means[1] - seed_means[0]) / 2)
+    spread = abs(seed_means[1] - seed_means[0]) / math.sqrt(2)  # ddof=1
+    assert float(speed["MuZero"]["curve_std"]) == pytest.approx(spread)
     assert float(speed["MuZero"]["median_first_step"]) == pytest.approx(374.5)
     assert (speed["MuZero"]["reached"], speed["l^g + l^c"]["reached"]) == ("2", "0")
-    assert "| MuZero | 262.50 ± 70.83 | – | 374 (2/2) |" in report.read_text()
-    # p against MuZero: 2.33 below both seeds' means, so every one of the 3 splits is >= it
-    assert "| l<sup>g</sup> + l<sup>c</sup> | 2.33 ± 0.00 | 1.000 | never (0/1) |" in report.read_text()
+    assert "| MuZero | 262.50 ± 100.17 | 374 (2/2) |" in report.read_text()
+    assert "| l<sup>g</sup> + l<sup>c</sup> | 2.33 ± – | never (0/1) |" in report.read_text()
+
+    # comparisons, by hand: final, [40, 300] against [3]: of the 3 splits, 3 itself (-167) and 300
+    # (+278.5) are at least as far from 0: p = 2/3; whole run, [191.7, 333.3] against [2.33]: only
+    # itself (-260.2): p = 1/3. Holm over the two: 1/3 * 2 = 2/3, then max(2/3, 2/3 * 1)
+    compared = {r["metric"]: r for r in rows(results / "comparisons.csv")}
+    assert float(compared["final"]["p"]) == pytest.approx(2 / 3)
+    assert float(compared["whole run"]["p"]) == pytest.approx(1 / 3)
+    assert [float(compared[m]["p_holm"]) for m in ("final", "whole run")] == pytest.approx([2 / 3, 2 / 3])
+    verdict = "not established with 1 and 2 seeds (the smallest possible p is 0.667)"
+    assert compared["final"]["verdict"] == verdict
     # by hand: 6 splits of [1, 2 | 3, 4]; only {3, 4} differs by >= the observed 2
     assert permutation_p_value([1.0, 2.0], [3.0, 4.0]) == pytest.approx(1 / 6)
     assert permutation_p_value([3.0, 4.0], [1.0, 2.0]) == pytest.approx(1.0)

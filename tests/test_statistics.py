@@ -6,7 +6,14 @@ import math
 
 import pytest
 
-from muzero_cli.statistics import cohens_d, holm, permutation_p_value, smallest_p_value
+from muzero_cli.statistics import (
+    bootstrap_interval,
+    cohens_d,
+    holm,
+    permutation_p_value,
+    sample_std,
+    smallest_p_value,
+)
 
 
 def test_two_sided_permutation_counts_both_tails() -> None:
@@ -29,3 +36,18 @@ def test_holm_steps_down_and_stays_monotone() -> None:
 def test_cohens_d_uses_the_pooled_sample_std() -> None:
     assert cohens_d([1.0, 2.0, 3.0], [2.0, 3.0, 4.0]) == pytest.approx(1.0)
     assert math.isnan(cohens_d([1.0], [2.0, 3.0]))
+
+
+def test_sample_std_is_ddof_1_as_the_papers_pandas() -> None:
+    # squared deviations 2.25 + 0.25 + 0.25 + 2.25 = 5, over n - 1 = 3
+    assert sample_std([1.0, 2.0, 3.0, 4.0]) == pytest.approx(math.sqrt(5 / 3))
+    assert math.isnan(sample_std([5.0]))
+
+
+def test_bootstrap_interval_on_cases_computed_by_hand() -> None:
+    assert bootstrap_interval([7.0, 7.0, 7.0]) == (7.0, 7.0)
+    # two values: resampled means are 0, 0.5 and 1 with chances 1/4, 1/2, 1/4
+    assert bootstrap_interval([0.0, 1.0]) == (0.0, 1.0)
+    assert bootstrap_interval([0.0, 1.0], level=0.4) == (0.5, 0.5)
+    low, high = bootstrap_interval(list(range(100)))
+    assert 43 < low < 46 and 53 < high < 56  # mean 49.5, standard error 2.9

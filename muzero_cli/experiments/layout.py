@@ -70,12 +70,13 @@ def write_curve(path: Path, curve: Curve) -> None:
 
 
 def seed_statistics(curves: list[Curve]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(steps every curve has, mean over curves, std over curves) at those steps."""
+    """(steps every curve has, mean over curves, std over curves (ddof=1; 0 for one curve))."""
     if not curves:
         return np.zeros(0, np.int64), np.zeros(0), np.zeros(0)
     steps = sorted(set.intersection(*(set(c) for c in curves)))
     values = np.array([[c[s] for s in steps] for c in curves], np.float64).reshape(len(curves), -1)
-    return np.array(steps, np.int64), values.mean(axis=0), values.std(axis=0)
+    std = values.std(axis=0, ddof=1) if len(curves) > 1 else np.zeros(len(steps))  # ddof=1: the paper's
+    return np.array(steps, np.int64), values.mean(axis=0), std
 
 
 def write_curve_set(results: Path, group: str, env: str, tag: str, seeds: dict[int, Curve],
