@@ -113,6 +113,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             log.info("index reloaded from Redis after a failed write: %d games", self.buffer.num_games)
         except StoreUnavailable as exc:
             self._unavailable(context, exc)
+
     def _skip_stored(self, game_id: int, exc: Exception) -> None:
         """A game in Redis the learner cannot train on (written before these checks, or by hand):
         left out of the index, so that one bad game cannot stop the replay at every start."""
