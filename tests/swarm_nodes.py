@@ -25,8 +25,10 @@ from container_helpers import docker, wait_until
 from netns_hosts import PREFIX, Host, HostNetwork, pids_in_netns
 from netns_hosts import remove_leftovers as remove_network_leftovers
 
-# fixed, so that a later run finds what a killed one left (engines' state, mounts)
+# fixed, so that a later run finds what a killed one left (engines' state, mounts). A tmpfs: three
+# engines' copies of the images are thousands of files, which took 114 s to delete from disk here
 STATE_ROOT = Path("/var/lib/muzero-test-nodes")
+STATE_SIZE = "16g"  # a ceiling; the test's three nodes use about 6 GB of memory there
 ENGINE_START_S = 60
 CHUNK = 4 << 20
 
@@ -199,6 +201,9 @@ class SwarmNodes:
     def open(self) -> SwarmNodes:
         remove_leftovers()
         try:
+            STATE_ROOT.mkdir(parents=True)
+            subprocess.run(["mount", "-t", "tmpfs", "-o", f"size={STATE_SIZE},mode=0700", "muzero-test-nodes",
+                            str(STATE_ROOT)], check=True, capture_output=True, timeout=30)
             self.network.open()
             self.engines = [NodeEngine(host, STATE_ROOT / host.name) for host in self.network.hosts]
             for engine in self.engines:
@@ -264,12 +269,16 @@ class SwarmNodes:
             raise NodeFailure("; ".join(problems))
 
     def close(self) -> None:
+        started = time.monotonic()
         for engine in self.engines:
             if engine.process is not None:
                 engine.kill()
         self.engines.clear()
+        killed = time.monotonic()
         remove_leftovers()
         self.network.close()
+        print(f"swarm nodes: closed: engines killed in {killed - started:.1f} s, state, mounts and "
+              f"network removed in {time.monotonic() - killed:.1f} s", flush=True)
 
 
 def remove_leftovers() -> list[str]:

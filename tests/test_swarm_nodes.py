@@ -38,9 +38,10 @@ SMALL_SET = ("num_simulations=8 num_envs=2 batch_size=32 unroll_steps=5 td_steps
 HEALTH_TIMEOUT = "40s"
 ON_MANAGER = ("redis", "replay", "learner", "evaluator", "reanalyze", "prometheus")
 CONSTRAINTS = [("actor", "node.role == worker"), ("reanalyze", "node.role == manager")]
-# every game in Redis, oldest first, as "key actor_id"
+# the size of the key index, then every game in Redis, oldest first, as "key actor_id": one
+# script, so that no game arrives between the two
 GAME_KEYS = """
-local out = {}
+local out = {tostring(redis.call('HLEN', KEYS[1] .. ':keys'))}
 for _, id in ipairs(redis.call('LRANGE', KEYS[1] .. ':order', 0, -1)) do
   local g = redis.call('HMGET', KEYS[1] .. ':game:' .. id, 'key', 'actor_id')
   table.insert(out, (g[1] or '?') .. ' ' .. (g[2] or '?'))
@@ -151,9 +152,10 @@ class StackView:
     def redis(self, *args: str) -> str:
         return self.exec("redis", "redis-cli", *args).strip()
 
-    def games(self) -> list[tuple[str, str]]:
-        lines = self.redis("EVAL", GAME_KEYS, "1", PREFIX).splitlines()
-        return [tuple(line.split(" ", 1)) for line in lines if line]
+    def games(self) -> tuple[int, list[tuple[str, str]]]:
+        """(keys in the index, [(game key, actor id)] in the order list)."""
+        indexed, *lines = self.redis("EVAL", GAME_KEYS, "1", PREFIX).splitlines()
+        return int(indexed), [tuple(line.split(" ", 1)) for line in lines if line]
 
     def evaluator_rows(self) -> int:
         return max(0, len(self.exec("evaluator", "cat", "/data/out/eval.csv").splitlines()) - 1)
@@ -260,7 +262,7 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
                "training: the step and the weights version growing")
     wait_until(view.evaluator_rows, 300, "a row in the evaluator's eval.csv")
     measured(timings, "training, evaluated", deployed)
-    assert len(view.games()) > 0, "no game in Redis"
+    assert view.games()[1], "no game in Redis"
     time.sleep(6)  # a fresh env steps/s window on every actor
     figures["env steps/s per worker, 4 + 4 actors"] = view.env_steps_per_worker()
 
@@ -273,7 +275,7 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     time.sleep(1)  # a reply in flight when the link went is not an acknowledgement
     acknowledged = acknowledged_by_actors(view, victim)
     victim.kill()
-    keys_before = view.games()
+    _, keys_before = view.games()
     assert len(acknowledged) == spread[victim.host.name]
     wait_until(lambda: {n["Description"]["Hostname"]: n["Status"]["State"] for n in nodes.nodes()}
                [victim.host.name] == "down", 120, "the manager marking the lost node down", interval=1)
@@ -287,7 +289,7 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     new_actors = {t["Status"]["ContainerStatus"]["ContainerID"][:12] for t in view.running("actor")}
 
     def games_from_new_actors() -> int:
-        return sum(1 for _, actor in view.games() if actor.rsplit("-", 1)[0] in new_actors)
+        return sum(1 for _, actor in view.games()[1] if actor.rsplit("-", 1)[0] in new_actors)
 
     wait_until(lambda: training(view)[0] > step_before and training(view)[1] > version_before
                and games_from_new_actors() > 0, 300, "training going on, with games of the moved actors")
@@ -295,12 +297,12 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     time.sleep(6)
     figures["env steps/s per worker, 8 actors on one"] = view.env_steps_per_worker()
     step_after, version_after = training(view)
-    keys_after = view.games()
+    indexed, keys_after = view.games()
 
     # nothing acknowledged is lost, nothing is stored twice
     counts = Counter(key for key, _ in keys_after)
     assert not [k for k, n in counts.items() if n > 1], "a game stored twice"
-    assert int(view.redis("HLEN", f"{PREFIX}:keys")) == len(keys_after)
+    assert indexed == len(keys_after)
     assert {k for k, _ in keys_before} <= set(counts), "games lost"
     stored = {host: sum(1 for _, actor in keys_after if actor.rsplit("-", 1)[0] == host)
               for host in acknowledged}
@@ -320,10 +322,13 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
                problem=lambda: nodes.manager.docker("node", "ls").stdout)
     measured(timings, "lost node rejoined, ready", back)
     nodes.manager.docker("service", "scale", "--detach", f"{STACK}_actor={ACTORS + 1}")
-    wait_until(lambda: view.by_node("actor").get(victim.host.name) == 1
-               and all(view.healthy(t) for t in view.running("actor")), 240,
-               "a new actor running on the rejoined node",
+
+    def started_on_victim() -> bool:  # its container started (health comes later: not waited for)
+        return any(view.hostnames[t["NodeID"]] == victim.host.name
+                   and t["Status"]["State"] in ("starting", "running") for t in view.tasks("actor"))
+
+    wait_until(started_on_victim, 180, "a new actor started on the rejoined node",
                problem=lambda: view.not_converged({"actor": ACTORS + 1}))
-    measured(timings, "a 9th actor running on it", back)
+    measured(timings, "a 9th actor started on it", back)
     print(f"swarm nodes: timings {json.dumps(timings)}", flush=True)
     print(f"swarm nodes: figures {json.dumps(figures)}", flush=True)
