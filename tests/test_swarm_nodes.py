@@ -79,7 +79,7 @@ def image_variables(tmp_path_factory) -> dict[str, str]:
 
 
 @pytest.fixture
-def nodes(image_variables):
+def nodes():
     try:
         HostNetwork.check_available()
     except NoNamespaces as exc:
@@ -190,12 +190,7 @@ class StackView:
 
 
 def deploy(nodes: SwarmNodes, image_variables: dict[str, str], tmp_path: Path) -> None:
-    sys.path.insert(0, str(REPO / "deploy"))
-    try:
-        import swarm_stack
-    finally:
-        sys.path.remove(str(REPO / "deploy"))
-    stack = swarm_stack.stack_file(without=["grafana"], constraints=CONSTRAINTS)
+    stack = swarm_stack_module().stack_file(without=["grafana"], constraints=CONSTRAINTS)
     for service in stack["services"].values():
         if "healthcheck" in service:
             # three nodes' services share this machine's 2 cores, beside other work: at nice 19
@@ -226,6 +221,28 @@ def training(view: StackView) -> tuple[float, float]:
     return (view.value("muzero_learner_training_step"), view.value("muzero_learner_weights_version"))
 
 
+def swarm_stack_module():
+    sys.path.insert(0, str(REPO / "deploy"))
+    try:
+        import swarm_stack
+    finally:
+        sys.path.remove(str(REPO / "deploy"))
+    return swarm_stack
+
+
+def test_swarm_stack_constraints_add_to_the_state_constraint() -> None:
+    swarm_stack = swarm_stack_module()
+    stack = swarm_stack.stack_file(without=["grafana"], constraints=CONSTRAINTS)
+    assert stack["services"]["actor"]["deploy"]["placement"]["constraints"] == ["node.role == worker"]
+    assert stack["services"]["reanalyze"]["deploy"]["placement"]["constraints"] == ["node.role == manager"]
+    assert stack["services"]["learner"]["deploy"]["placement"]["constraints"] == [
+        "${MUZERO_STATE_CONSTRAINT:-node.role == manager}"]
+    assert swarm_stack.parse_constraint("actor=node.labels.zone == b") == ("actor", "node.labels.zone == b")
+    with pytest.raises(KeyError, match="nosuch"):
+        swarm_stack.stack_file(constraints=[("nosuch", "node.role == worker")])
+
+
+# nodes first: where namespaces cannot be had the test is skipped before any image is built
 def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, image_variables,
                                                              tmp_path) -> None:
     timings: dict[str, float] = {}
