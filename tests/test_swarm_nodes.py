@@ -341,7 +341,7 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     nodes.manager.docker("service", "scale", "--detach", f"{STACK}_actor={ACTORS + 1}")
 
     def started_on_victim() -> bool:  # its container started (health comes later: not waited for)
-        return any(view.hostnames[t["NodeID"]] == victim.host.name
+        return any(view.hostnames.get(t.get("NodeID", "")) == victim.host.name  # no node while pending
                    and t["Status"]["State"] in ("starting", "running") for t in view.tasks("actor"))
 
     wait_until(started_on_victim, 180, "a new actor started on the rejoined node",
