@@ -16,6 +16,7 @@ import time
 import grpc
 import numpy as np
 
+from muzero_core.game import GameRecord
 from muzero_core.rate_limiter import RateLimiter
 from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
@@ -27,11 +28,13 @@ from services.game_validation import (
     check_targets,
     checked_priorities,
 )
+from services.group_commit import GroupCommit
 from services.health_board import HealthBoard
 from services.metrics import ReplayMetrics
 from services.replay_store import (
     TARGETS_STALE,
     TARGETS_UPDATED,
+    AddResult,
     RedisReplayStore,
     StoreFull,
     StoreUnavailable,
@@ -68,7 +71,9 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.needs_rebuild = False  # set when a write's outcome in Redis is unknown
         self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
                                    config.rate_limit_slack)
-        self.lock = threading.Lock()  # the index and the order of writes to Redis
+        self.lock = threading.Lock()  # the index
+        # games are written to Redis outside the lock, concurrent AddGames in one pipeline
+        self.commit: GroupCommit = GroupCommit(self.store.add_games, self._index_written, max_items=256)
         self.changed = threading.Condition(self.lock)
         self.rng = np.random.default_rng(config.seed + 4242)
         self.games_added_total = 0
@@ -104,15 +109,19 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self._refresh_gauges()
 
     def _ensure_index(self, context) -> None:
-        """Called with the lock held: a write that failed midway may have landed in Redis (the
-        reply was lost), so the index is reloaded before it is used again."""
+        """Called without the lock: a write that failed midway may have landed in Redis (the
+        reply was lost), so the index is reloaded before it is used again, with no write in
+        flight meanwhile (writes happen outside the lock, in the group commit)."""
         if not self.needs_rebuild:
             return
-        try:
-            self._rebuild_locked()
-            log.info("index reloaded from Redis after a failed write: %d games", self.buffer.num_games)
-        except StoreUnavailable as exc:
-            self._unavailable(context, exc)
+        with self.commit.exclusive(), self.lock:
+            if not self.needs_rebuild:
+                return
+            try:
+                self._rebuild_locked()
+                log.info("index reloaded from Redis after a failed write: %d games", self.buffer.num_games)
+            except StoreUnavailable as exc:
+                self._unavailable(context, exc)
 
     def _skip_stored(self, game_id: int, exc: Exception) -> None:
         """A game in Redis the learner cannot train on (written before these checks, or by hand):
@@ -168,22 +177,30 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         if len({key for key, *_ in games}) != len(games):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, "two games in one request share a game_key")
         deadline = time.monotonic() + self.insert_wait_s
+        self._ensure_index(context)
         with self.slots.slot() as may_wait, self.changed:
-            self._ensure_index(context)
             while (reason := self.limiter.insert_block_reason(self.buffer.num_positions)) is not None:
                 self.metrics.rate_limited.labels(side="insert").inc()
                 remaining = deadline - time.monotonic()
                 if not may_wait or remaining <= 0 or not context.is_active():
                     context.abort(grpc.StatusCode.RESOURCE_EXHAUSTED, f"{reason}: retry later")
                 self.changed.wait(min(remaining, 1.0))
-            try:
-                results = self.store.add_games(games)
-            except StoreUnavailable as exc:
-                self.needs_rebuild = True  # a pipeline may have stored some games before failing
-                self._unavailable(context, exc)
-            self._written()
+        # written outside the lock, together with whatever other AddGames are waiting: one Redis
+        # round trip for all of them, and batches are served meanwhile
+        try:
+            results = self.commit.submit(games)
+        except StoreUnavailable as exc:
+            self.needs_rebuild = True  # a pipeline may have stored some games before failing
+            self._unavailable(context, exc)
+        stored = sum(1 for r in results if r.stored)
+        return pb.AddGamesResponse(stored=stored, duplicates=len(results) - stored)
+
+    def _index_written(self, games: list[tuple[str, GameRecord, str, int]], results: list[AddResult]) -> None:
+        """The group commit's second half: the games Redis took, into the index, in Redis' order."""
+        self._written()
+        with self.changed:
             stored = duplicates = 0
-            for (_, game, _, _), result in zip(games, results):
+            for (_, game, _, _), result in zip(games, results, strict=True):
                 self.buffer.evict(result.evicted)
                 self.metrics.evicted.inc(len(result.evicted))
                 if not result.stored:
@@ -203,7 +220,6 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             self.metrics.duplicates.inc(duplicates)
             self._refresh_gauges()
             self.changed.notify_all()
-        return pb.AddGamesResponse(stored=stored, duplicates=duplicates)
 
     # learner -----------------------------------------------------------------------------------
     def SampleBatch(self, request, context):
@@ -215,8 +231,8 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         if not 0 <= request.max_wait_s <= MAX_WAIT_S:
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"max_wait_s must be in [0, {MAX_WAIT_S}]")
         deadline = time.monotonic() + request.max_wait_s
+        self._ensure_index(context)
         with self.slots.slot() as may_wait, self.changed:
-            self._ensure_index(context)
             while (reason := self.limiter.sample_block_reason(self.buffer.num_positions)) is not None:
                 remaining = deadline - time.monotonic()
                 if not may_wait or remaining <= 0 or not context.is_active():

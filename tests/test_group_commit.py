@@ -66,3 +66,36 @@ def test_a_failed_write_fails_its_callers_and_the_next_write_goes_on() -> None:
         commit.submit(["bad"])
     assert commit.submit(["good"]) == [("good", 1)]
     assert store.applied == [1] and not commit.writing
+
+
+def test_an_exclusive_turn_waits_for_the_write_in_flight_and_holds_off_the_next() -> None:
+    events: list[str] = []
+    release = threading.Event()
+
+    def write(items: list[str]) -> list[str]:
+        events.append(f"write {items}")
+        if items == ["first"]:
+            release.wait(10)
+        return items
+
+    commit = GroupCommit(write)
+    first = threading.Thread(target=commit.submit, args=(["first"],))
+    first.start()
+    time.sleep(0.05)  # "first" is being written
+
+    def reload() -> None:
+        with commit.exclusive():
+            events.append("exclusive")
+            time.sleep(0.05)
+
+    turn = threading.Thread(target=reload)
+    turn.start()
+    time.sleep(0.05)
+    later = threading.Thread(target=commit.submit, args=(["later"],))
+    later.start()
+    time.sleep(0.05)
+    release.set()
+    for t in (first, turn, later):
+        t.join(10)
+    assert events == ["write ['first']", "exclusive", "write ['later']"]
+    assert not commit.writing and commit.pending == []
