@@ -21,7 +21,7 @@ from tqdm import tqdm
 from muzero_cli.reward_plot import plot_rewards
 from muzero_cli.run_info import RUN_INFO_KEY, write_run_config
 from muzero_core import csv_rows
-from muzero_core.checkpoint import load_latest, save_checkpoint
+from muzero_core.checkpoint import load_latest, remove_temporaries, save_checkpoint
 from muzero_core.config import MuZeroConfig, from_dict, read_yaml
 from muzero_core.inference import InferenceWeights
 from muzero_core.learner import Learner
@@ -66,6 +66,8 @@ class EmbeddedTrainer:
         self.show_progress = show_progress
         self.out.mkdir(parents=True, exist_ok=True)
         self.checkpoints = self.out / "checkpoints"
+        for leftover in remove_temporaries(self.checkpoints):  # of a run killed mid-checkpoint
+            log.info("removed %s, left by an interrupted checkpoint", leftover.name)
         obs_dim, actions = env_spaces(config)
         self.shape = NetworkShape.from_config(config, obs_dim, actions)
         torch.set_num_threads(1)  # the other core runs the actor
@@ -170,7 +172,11 @@ class EmbeddedTrainer:
                  "wall_s": self._wall()}
         with self.lock:
             arrays = self.replay.state_arrays()
-        save_checkpoint(self.checkpoints, self.learner.step, state, arrays)
+        try:
+            save_checkpoint(self.checkpoints, self.learner.step, state, arrays)
+        except OSError as exc:  # a full disk: training goes on, the previous checkpoint stays
+            log.error("could not write the checkpoint of step %d (%s): training goes on, --resume "
+                      "would start from the previous one", self.learner.step, exc)
 
     def run(self) -> dict[str, float | None]:
         c = self.config

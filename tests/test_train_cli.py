@@ -98,3 +98,18 @@ def test_bench_prints_the_throughputs() -> None:
     for key in ("selfplay_env_steps_per_s", "learner_steps_per_s", "batch_build_ms"):
         assert result[key] > 0, key
     assert result["threads"]["torch"] == 1
+
+
+def test_a_checkpoint_that_cannot_be_written_does_not_stop_training(tmp_path: Path, caplog) -> None:
+    from muzero_cli.embedded_trainer import EmbeddedTrainer
+    from muzero_core.config import load_config
+
+    (tmp_path / "checkpoints").mkdir()
+    (tmp_path / "checkpoints" / ".step_40.pt.tmp").write_bytes(b"half a checkpoint")
+    trainer = EmbeddedTrainer(load_config("cartpole", ["num_envs=2"]), tmp_path, show_progress=False)
+    assert not (tmp_path / "checkpoints" / ".step_40.pt.tmp").exists()  # a killed run's leftover
+    (tmp_path / "checkpoints").rmdir()
+    (tmp_path / "checkpoints").write_text("a file where the folder should be")  # mkdir: OSError
+    trainer._t0 = 0.0  # as run() sets it
+    trainer._checkpoint()
+    assert "could not write the checkpoint of step 0" in caplog.text

@@ -79,9 +79,13 @@ spec:
             port: 50052
           periodSeconds: 10
           timeoutSeconds: 5
+        # liveness asks the weights service, not the whole server: a learner whose disk is full
+        # reports NOT_SERVING overall (readiness, alerts) but trains and serves weights, and a
+        # restart would not give it disk space
         livenessProbe:
           grpc:
             port: 50052
+            service: muzero.v1.Parameters
           periodSeconds: 20
           timeoutSeconds: 5
           failureThreshold: 3
