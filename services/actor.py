@@ -54,7 +54,12 @@ class ActorService:
             request = pb.AddGamesRequest(fingerprint=self.fingerprint, games=[game])
             while True:
                 try:
-                    self.replay.AddGames(request, timeout=30, wait_for_ready=True)
+                    # while draining at shutdown, no call outlives the drain (a replay that is
+                    # gone would otherwise hold it for the whole wait_for_ready timeout)
+                    left = 30.0
+                    if self.stop.is_set():
+                        left = min(DRAIN_TIMEOUT_S, self._drain_deadline - time.monotonic())
+                    self.replay.AddGames(request, timeout=max(0.5, left), wait_for_ready=True)
                     self.metrics.pushed.inc()
                     self.pushed += 1
                     backoff.reset()

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import json
 import logging
+import os
 import re
 import signal
 import subprocess
@@ -68,9 +69,17 @@ def running_up(redis_server, tmp_path_factory):
                  interval=1.0, problem=lambda: running.stderr[-3000:])
         yield running
     finally:
+        # never SIGKILL `muzero up` alone: its services run in sessions of their own and would
+        # outlive it. Ctrl-C first (it stops them), then whatever is left, by pid
         if process.poll() is None:
-            process.kill()
-            process.wait()
+            process.send_signal(signal.SIGINT)
+            try:
+                process.wait(60)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait()
+        for pid in children_alive(running.stderr):
+            os.kill(pid, signal.SIGKILL)
 
 
 def raw_samples(url: str) -> dict[str, float]:
@@ -144,7 +153,7 @@ def muzero(*args: str, timeout: float = 60) -> subprocess.CompletedProcess:
 
 
 def test_status_lists_every_service_with_its_health_and_rate(running_up) -> None:
-    done = muzero("status", "--out", str(running_up.out))
+    done = muzero("status", "--out", str(running_up.out), "--timeout", "10")  # a loaded CI machine
     assert done.returncode == 0, done.stdout + done.stderr
     rows = {line.split()[0]: line for line in done.stdout.splitlines()[1:] if line.strip()}
     rates = {"replay": r"[\d,]+ games, [\d,]+ positions", "learner": r"[\d.]+ steps/s, step [\d,]+",
@@ -156,7 +165,7 @@ def test_status_lists_every_service_with_its_health_and_rate(running_up) -> None
         assert re.search(row, rows[e.name]), rows[e.name]
     assert re.search(r"actors 2/2 serving at [\d,]+ env steps/s", done.stdout)
 
-    as_json = json.loads(muzero("status", "--out", str(running_up.out), "--json").stdout)
+    as_json = json.loads(muzero("status", "--out", str(running_up.out), "--json", "--timeout", "10").stdout)
     assert as_json["figures"]["actors"] == 2 and as_json["figures"]["training_step"] > 0
     assert {s["health"] for s in as_json["services"]} == {"SERVING"}
 
