@@ -1,7 +1,7 @@
 # The next grid for issue 13 (not run yet): MuZero and l^g + l^c on LunarLander-v3, 3 seeds, 30,000
-# training steps, with the one change that helped in the 1-seed screening (diagnosis.md, run
-# `wide`: final 10 % 168.0 against 143.4 for the preset on seed 0; screening, 1 seed: not
-# established). Everything else is the `lunarlander` preset (the paper's settings).
+# training steps, with the change that did best in the screening (diagnosis.md, runs `wide` and
+# `wide-seed1`: final 10 % 168.0 and -37.8 against the preset's 143.4 and -11.7 on seeds 0 and 1;
+# not established, not shown to reach 200). Everything else is the `lunarlander` preset.
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/lunarlander-wide.yaml --jobs 1 \
 #       --out docs/results/lunarlander-solved
 # Format: muzero_cli/experiments/paper-cartpole.yaml.
@@ -13,6 +13,7 @@ set:
   # deviation from the paper's [64] hidden units and 10-unit state: the 64-unit, 10-state model's
   # reward error (1.19 at k = 1) is as large as the mean |reward| it predicts (1.54), and the
   # greedy policy mostly hovered to the time limit; with 128 and 16 it landed 16 of 20 at the end
+  # on seed 0 (8 of 20 on seed 1, 11 crashed)
   hidden: [128]
   state_dim: 16
 variants:
