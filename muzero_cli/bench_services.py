@@ -20,7 +20,6 @@ import multiprocessing as mp
 import os
 import statistics
 import subprocess
-import sys
 import tempfile
 import threading
 import time
@@ -48,6 +47,7 @@ from muzero_cli.load_generator import (
 from muzero_core.config import MuZeroConfig, load_config
 from muzero_core.game import GameRecord
 from muzero_core.networks import NetworkShape
+from services.launcher import service_command
 from services.local_redis import LocalRedis
 from services.ports import free_port
 from services.system_view import check_health, parse_metrics
@@ -143,12 +143,9 @@ class Service:
 
     def __init__(self, kind: str, overrides: list[str], extra: list[str], directory: Path) -> None:
         self.grpc_port, self.metrics_port = free_port(), free_port()
-        command = [sys.executable, "-m", "muzero_cli.main", "serve", kind, "--preset", "cartpole",
-                   "--grpc-port", str(self.grpc_port), "--metrics-port", str(self.metrics_port)]
-        for item in overrides:
-            command += ["--set", item]
+        command = service_command(kind, "cartpole", overrides, self.grpc_port, self.metrics_port, extra)
         self.log = open(directory / f"{kind}.log", "wb")
-        self.process = subprocess.Popen(command + extra, stdout=self.log, stderr=subprocess.STDOUT)
+        self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT)
         self.kind = kind
 
     @property

@@ -63,24 +63,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 # the state of one run on disk -------------------------------------------------------------------
-def _last_field(path: Path, column: str) -> str | None:
-    """`column` of the last row of a CSV (read from its tail, as the file may be growing)."""
-    try:
-        with open(path, "rb") as f:
-            header = f.readline().decode().strip().split(",")
-            f.seek(0, os.SEEK_END)
-            f.seek(max(0, f.tell() - 4096))
-            lines = [ln for ln in f.read().decode(errors="replace").splitlines() if ln.strip()]
-    except OSError:
-        return None
-    if column not in header or len(lines) < 2:
-        return None
-    values = lines[-1].split(",")
-    return values[header.index(column)] if len(values) == len(header) else None
-
-
 def steps_done(run_dir: Path) -> int:
-    value = _last_field(run_dir / "metrics.csv", "step")
+    value = csv_rows.last_field(run_dir / "metrics.csv", "step")
     try:
         return int(value) if value else 0
     except ValueError:
@@ -212,7 +196,7 @@ def run_grid(specs: list[RunSpec], jobs: int, quiet: bool = False) -> GridOutcom
                 if code == 0 and is_finished(job.spec):
                     outcome.finished.append(job.spec)
                     done_steps[job.spec.key] = job.spec.total_steps
-                    reward = _last_field(job.spec.run_dir / "eval.csv", "reward")
+                    reward = csv_rows.last_field(job.spec.run_dir / "eval.csv", "reward")
                     _say(f"finished {job.spec.key}: final reward {float(reward or 'nan'):.1f} "
                          f"({wall:.0f} s)")
                 else:
@@ -254,8 +238,8 @@ def _stop(running: list[_Running]) -> None:
 
 # results -----------------------------------------------------------------------------------------
 def _run_summary(spec: RunSpec) -> dict[str, Any]:
-    wall = _last_field(spec.run_dir / "eval_details.csv", "wall_s")
-    env_steps = _last_field(spec.run_dir / "metrics.csv", "env_steps")
+    wall = csv_rows.last_field(spec.run_dir / "eval_details.csv", "wall_s")
+    env_steps = csv_rows.last_field(spec.run_dir / "metrics.csv", "env_steps")
     return {"seed": spec.seed, "run_dir": str(spec.run_dir),
             "wall_s": float(wall) if wall else None, "env_steps": int(env_steps) if env_steps else None}
 

@@ -87,8 +87,9 @@ class ActorLoad:
 def run_actors(load: ActorLoad) -> dict:
     """Each simulated actor pushes one game per request; returns what replay acknowledged."""
     fingerprint = pb.ConfigFingerprint.FromString(load.fingerprint)
-    parts = [request_parts(fingerprint, pb.Game.FromString(g)) for g in load.games]
-    lengths = [len(pb.Game.FromString(g).actions.data) // 8 for g in load.games]  # int64 actions
+    messages = [pb.Game.FromString(g) for g in load.games]
+    parts = [request_parts(fingerprint, m) for m in messages]
+    lengths = [len(m.actions.data) // 8 for m in messages]  # int64 actions
     results: list[dict] = []
     lock = threading.Lock()
 

@@ -21,7 +21,6 @@ pool as seeds."""
 from __future__ import annotations
 
 import argparse
-import csv
 import math
 from dataclasses import dataclass
 from pathlib import Path
@@ -169,12 +168,8 @@ def paper_key(config: MuZeroConfig) -> Key:
 
 def _run_wall(run_dir: Path) -> float | None:
     """The trainer's clock at its last evaluation (`muzero train` writes it; `muzero up` does not)."""
-    path = run_dir / "eval_details.csv"
-    if not path.is_file():
-        return None
-    with open(path, newline="") as f:
-        rows = list(csv.DictReader(f))
-    return float(rows[-1]["wall_s"]) if rows and rows[-1].get("wall_s") else None
+    wall = csv_rows.last_field(run_dir / "eval_details.csv", "wall_s")
+    return float(wall) if wall else None
 
 
 def curve_sets_of_runs(run_dirs: list[Path]) -> list[CurveSet]:

@@ -4,6 +4,7 @@ module writes `\r\n` by default), a header first, rows appended as a run goes.""
 from __future__ import annotations
 
 import csv
+import os
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 from typing import IO, Any
@@ -31,3 +32,19 @@ def write_rows(path: Path, header: Sequence[Any], rows: Iterable[Sequence[Any]] 
 def append_row(path: Path, row: Sequence[Any]) -> None:
     with open(path, "a", newline="") as f:
         writer(f).writerow(row)
+
+
+def last_field(path: Path, column: str) -> str | None:
+    """`column` of the last row of a CSV (read from its tail, as the file may be growing)."""
+    try:
+        with open(path, "rb") as f:
+            header = f.readline().decode().strip().split(",")
+            f.seek(0, os.SEEK_END)
+            f.seek(max(0, f.tell() - 4096))
+            lines = [ln for ln in f.read().decode(errors="replace").splitlines() if ln.strip()]
+    except OSError:
+        return None
+    if column not in header or len(lines) < 2:
+        return None
+    values = lines[-1].split(",")
+    return values[header.index(column)] if len(values) == len(header) else None
