@@ -64,6 +64,9 @@ class MuZeroConfig:
     lr_decay_steps: int = 1000
     weight_decay: float = 1e-4
     value_loss_weight: float = 1.0
+    # clip the gradient's global L2 norm to this before each step (EfficientZero and LightZero
+    # clip; the paper's code did not); 0: no clipping
+    max_grad_norm: float = 0.0
     # where the learner's network, optimiser and batches live: auto (cuda when available), cpu,
     # cuda, cuda:N. The search always runs on the CPU (compiled), with weights copied there.
     device: str = "auto"
@@ -192,7 +195,7 @@ def _validate(c: MuZeroConfig) -> None:
     for name in ("lr_init", "dirichlet_alpha", "pb_c_init", "pb_c_base", "lr_decay_rate",
                  "max_abs_return"):
         _check(getattr(c, name) > 0, name, f"must be positive, got {getattr(c, name)}")
-    for name in ("weight_decay", "value_loss_weight", "reconstruction_weight",
+    for name in ("weight_decay", "value_loss_weight", "max_grad_norm", "reconstruction_weight",
                  "consistency_weight", "priority_alpha", "train_steps_per_env_step",
                  "rate_limit_slack"):
         _check(getattr(c, name) >= 0, name, f"must be 0 or more, got {getattr(c, name)}")

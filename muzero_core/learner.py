@@ -74,6 +74,8 @@ class Learner:
             raise FloatingPointError(f"loss is {float(out.total)} at step {self.step}")
         self.optimizer.zero_grad(set_to_none=True)
         out.total.backward()
+        if self.config.max_grad_norm > 0:
+            torch.nn.utils.clip_grad_norm_(self.network.parameters(), self.config.max_grad_norm)
         self.optimizer.step()
         self.step += 1
         return out.terms, out.priorities
