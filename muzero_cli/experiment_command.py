@@ -30,6 +30,7 @@ from tqdm import tqdm
 
 from muzero_cli.experiments.grid import RunSpec, experiment_presets, read_grid, resolve_runs
 from muzero_cli.experiments.layout import read_curve, write_curve_set
+from muzero_cli.interrupts import stop_signals_interrupt
 from muzero_core import csv_rows
 from muzero_core.checkpoint import list_checkpoints
 from muzero_core.config import REFERENCE_EVAL_CSV, ConfigError, save_config
@@ -312,15 +313,10 @@ def run(args: argparse.Namespace) -> int:
                               f"(its variants: {', '.join(known)})")
         specs = [s for s in specs if s.variant.name in wanted]
     _write_plan(out, args.grid, specs, args)
-    # Ctrl-C and SIGTERM stop the grid the same way; a handled (not ignored) SIGINT also makes
-    # the children's SIGINT default again, so that each can checkpoint when it is forwarded
-    previous = {sig: signal.signal(sig, _raise_interrupt) for sig in (signal.SIGINT, signal.SIGTERM)}
+    # Ctrl-C and SIGTERM stop the grid the same way (each run gets a SIGINT and checkpoints)
     started = time.monotonic()
-    try:
+    with stop_signals_interrupt():
         outcome = run_grid(specs, args.jobs, args.quiet)
-    finally:
-        for sig, handler in previous.items():
-            signal.signal(sig, handler)
     _write_status(out, specs, outcome)
     reports, folders = [], [results]
     if collect_results(specs, reference_results(results), REFERENCE_EVAL_CSV):
@@ -354,6 +350,3 @@ def _append_timing(out: Path, args: argparse.Namespace, summary: dict[str, Any])
                          summary["runs"], summary["finished"], summary["skipped"],
                          len(summary["failed"]), summary["interrupted"], summary["wall_s"]])
 
-
-def _raise_interrupt(signum: int, frame: Any) -> None:
-    raise KeyboardInterrupt

@@ -8,6 +8,7 @@ import logging
 import sys
 from pathlib import Path
 
+from muzero_cli.interrupts import stop_signals_interrupt
 from muzero_core.config import PRESETS, ConfigError, load_config
 
 DESCRIPTION = """MuZero with the self-supervised reconstruction (l^g) and consistency (l^c) losses.
@@ -40,7 +41,8 @@ def _train(args: argparse.Namespace) -> int:
         config = load_config(args.config, overrides)
         out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-seed{config.seed}"
         trainer = EmbeddedTrainer(config, out, show_progress=not args.quiet)
-    summary = trainer.run()
+    with stop_signals_interrupt():  # the trainer checkpoints on KeyboardInterrupt
+        summary = trainer.run()
     print(json.dumps(summary))
     return 0
 
@@ -215,6 +217,10 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"muzero: error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        # whatever was interrupted has said what it kept (a checkpoint, a status file): no traceback
+        print("muzero: interrupted", file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -4,6 +4,11 @@ and clear errors for bad config keys."""
 from __future__ import annotations
 
 import json
+import re
+import signal
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -113,3 +118,37 @@ def test_a_checkpoint_that_cannot_be_written_does_not_stop_training(tmp_path: Pa
     trainer._t0 = 0.0  # as run() sets it
     trainer._checkpoint()
     assert "could not write the checkpoint of step 0" in caplog.text
+
+
+def ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_ctrl_c_and_sigterm_checkpoint_and_exit_without_a_traceback(tmp_path: Path, sig: int) -> None:
+    out = tmp_path / "stopped"
+    # started with SIGINT ignored, as `nohup muzero train ... &` from a script starts it: the
+    # command must still stop on it (Python alone would never raise KeyboardInterrupt then)
+    process = subprocess.Popen([sys.executable, "-m", "muzero_cli.main", "train", "cartpole",
+                                "--steps", "100000", "--out", str(out), "--quiet", *TINY],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               preexec_fn=ignore_sigint)
+    try:
+        deadline = time.monotonic() + 120
+        while not rows(out / "metrics.csv") and time.monotonic() < deadline:
+            assert process.poll() is None, process.communicate()[1]
+            time.sleep(0.2)
+        assert rows(out / "metrics.csv"), "no training step logged within 120 s"
+        process.send_signal(sig)
+        _, stderr = process.communicate(timeout=120)
+    finally:
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+    assert process.returncode == 130, stderr
+    assert "Traceback" not in stderr, stderr
+    assert "interrupted at step" in stderr and stderr.rstrip().endswith("muzero: interrupted")
+    stopped_at = int(re.search(r"interrupted at step (\d+)", stderr).group(1))
+    assert (out / "checkpoints" / f"step_{stopped_at}.pt").exists()
+    resumed = muzero("train", "--resume", str(out), "--steps", str(stopped_at + 10), "--quiet")
+    assert resumed.returncode == 0 and f"resumed at step {stopped_at}" in resumed.stderr, resumed.stderr
