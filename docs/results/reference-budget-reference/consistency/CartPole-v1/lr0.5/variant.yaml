@@ -5,6 +5,9 @@ weight: '0.5'
 env: CartPole-v1
 seeds:
 - 0
+- 1
+- 2
+- 3
 protocol: reference
 seeds_planned:
 - 0
@@ -26,3 +29,15 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed0
   wall_s: 1785.12
   env_steps: 6759
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed1
+  wall_s: 138.54
+  env_steps: 6816
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed2
+  wall_s: 151.87
+  env_steps: 6759
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed3
+  wall_s: 167.45
+  env_steps: 6812

@@ -5,6 +5,8 @@ weight: '1.0'
 env: CartPole-v1
 seeds:
 - 0
+- 1
+- 2
 protocol: reference
 seeds_planned:
 - 0
@@ -26,3 +28,11 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed0
   wall_s: 404.54
   env_steps: 6886
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed1
+  wall_s: 167.04
+  env_steps: 6952
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed2
+  wall_s: 160.38
+  env_steps: 6757

@@ -5,6 +5,9 @@ weight: '0.0'
 env: CartPole-v1
 seeds:
 - 0
+- 1
+- 2
+- 3
 protocol: reference
 seeds_planned:
 - 0
@@ -25,3 +28,15 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed0
   wall_s: 455.75
   env_steps: 7031
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed1
+  wall_s: 143.05
+  env_steps: 6820
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed2
+  wall_s: 128.67
+  env_steps: 6804
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed3
+  wall_s: 163.94
+  env_steps: 6921

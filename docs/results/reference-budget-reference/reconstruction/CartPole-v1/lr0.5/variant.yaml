@@ -5,6 +5,9 @@ weight: '0.5'
 env: CartPole-v1
 seeds:
 - 0
+- 1
+- 2
+- 3
 protocol: reference
 seeds_planned:
 - 0
@@ -26,3 +29,15 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed0
   wall_s: 523.92
   env_steps: 6860
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed1
+  wall_s: 153.11
+  env_steps: 6916
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed2
+  wall_s: 153.17
+  env_steps: 6754
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed3
+  wall_s: 3646.63
+  env_steps: 6919

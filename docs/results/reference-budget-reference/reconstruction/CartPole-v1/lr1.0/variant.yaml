@@ -5,6 +5,9 @@ weight: '1.0'
 env: CartPole-v1
 seeds:
 - 0
+- 1
+- 2
+- 3
 protocol: reference
 seeds_planned:
 - 0
@@ -26,3 +29,15 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed0
   wall_s: 1789.91
   env_steps: 7025
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed1
+  wall_s: 165.15
+  env_steps: 6760
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed2
+  wall_s: 163.08
+  env_steps: 6819
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed3
+  wall_s: 193.55
+  env_steps: 7062

@@ -5,6 +5,8 @@ weight: '0.5'
 env: CartPole-v1
 seeds:
 - 0
+- 1
+- 2
 protocol: greedy
 seeds_planned:
 - 0
@@ -27,3 +29,11 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed0
   wall_s: 769.52
   env_steps: 6933
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed1
+  wall_s: 182.89
+  env_steps: 7026
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed2
+  wall_s: 197.56
+  env_steps: 6797

@@ -5,6 +5,8 @@ weight: '1.0'
 env: CartPole-v1
 seeds:
 - 0
+- 1
+- 2
 protocol: greedy
 seeds_planned:
 - 0
@@ -27,3 +29,11 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed0
   wall_s: 580.65
   env_steps: 6883
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed1
+  wall_s: 175.75
+  env_steps: 6974
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed2
+  wall_s: 197.68
+  env_steps: 7189

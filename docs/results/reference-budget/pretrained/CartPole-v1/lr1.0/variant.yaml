@@ -1,0 +1,40 @@
+name: lg-lc-pre
+label: l^g + l^c pre
+group: pretrained
+weight: '1.0'
+env: CartPole-v1
+seeds:
+- 0
+- 1
+- 2
+protocol: greedy
+seeds_planned:
+- 0
+- 1
+- 2
+- 3
+- 4
+- 5
+- 6
+- 7
+- 8
+- 9
+training_steps: 10000
+pretrain_steps: 5000
+overrides:
+  reconstruction_weight: 1.0
+  consistency_weight: 1.0
+  pretrain_steps: 5000
+runs:
+- seed: 0
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed0
+  wall_s: 190.39
+  env_steps: 10278
+- seed: 1
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed1
+  wall_s: 190.45
+  env_steps: 10410
+- seed: 2
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed2
+  wall_s: 243.21
+  env_steps: 10223
