@@ -19,8 +19,7 @@ def norms_seen_by_optimiser(max_grad_norm: float, count: int = 4) -> list[float]
 
     def recording_step(*args: object, **kwargs: object) -> object:
         grads = [p.grad for p in learner.network.parameters() if p.grad is not None]
-        norms = torch.stack([torch.linalg.vector_norm(g) for g in grads])
-        seen.append(float(torch.linalg.vector_norm(norms)))
+        seen.append(float(torch.nn.utils.get_total_norm(grads)))
         return step(*args, **kwargs)
 
     learner.optimizer.step = recording_step  # type: ignore[method-assign]
