@@ -159,6 +159,7 @@ class EmbeddedTrainer:
             while (request := self.eval_requests.get()) is not None:
                 protocol, training_step, weights = request
                 rewards = evaluate_protocol(self.config, weights, training_step, protocol)
+                assert rewards is not None  # no stop event given: every episode ends
                 if protocol == "reference":
                     csv_rows.append_row(self.out / REFERENCE_EVAL_CSV, [training_step, rewards[0]])
                     continue

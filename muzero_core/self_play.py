@@ -3,6 +3,7 @@ batched search per step), greedy evaluation episodes, and reanalysis of stored g
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import gymnasium as gym
@@ -139,19 +140,21 @@ def evaluations_due(config: MuZeroConfig, training_step: int) -> list[str]:
 
 
 def evaluate_protocol(config: MuZeroConfig, weights: InferenceWeights, training_step: int,
-                      protocol: str) -> list[float]:
+                      protocol: str, stop: threading.Event | None = None) -> list[float] | None:
     """The rewards of one evaluation: eval_episodes greedy episodes, or the reference code's one
-    test episode (most-visited action, root noise on)."""
+    test episode (most-visited action, root noise on); None if `stop` was set first."""
     seed = evaluation_seed(config.seed, training_step, protocol)
     if protocol == "reference":
-        return evaluate(config, weights, 1, seed, root_noise=True)
-    return evaluate(config, weights, config.eval_episodes, seed)
+        return evaluate(config, weights, 1, seed, root_noise=True, stop=stop)
+    return evaluate(config, weights, config.eval_episodes, seed, stop=stop)
 
 
 def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, seed: int,
-             root_noise: bool = False) -> list[float]:
+             root_noise: bool = False, stop: threading.Event | None = None) -> list[float] | None:
     """Total reward of `episodes` episodes playing the most-visited action; the root's Dirichlet
-    noise only with `root_noise` (the reference code's test worker kept it on)."""
+    noise only with `root_noise` (the reference code's test worker kept it on). Returns None as
+    soon as `stop` is set: a service asked to stop should not play on for a minute of LunarLander
+    episodes whose result nobody will read."""
     params = params_from_config(config)
     envs = [make_env(config) for _ in range(episodes)]
     obs = np.stack([env.reset(seed=seed + i)[0] for i, env in enumerate(envs)]).astype(np.float32)
@@ -159,6 +162,8 @@ def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, see
     active = np.ones(episodes, bool)
     rng = np.random.default_rng(seed)
     while active.any():
+        if stop is not None and stop.is_set():
+            break
         idx = np.flatnonzero(active)
         result = search(weights, obs[idx], params, rng if root_noise else None)
         actions = choose_actions(result.visit_counts, 0.0, rng)
@@ -170,7 +175,7 @@ def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, see
                 active[i] = False
     for env in envs:
         env.close()
-    return returns.tolist()
+    return None if active.any() else returns.tolist()
 
 
 def reanalyse(weights: InferenceWeights, observations: np.ndarray, params: SearchParams,

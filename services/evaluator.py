@@ -67,9 +67,10 @@ class EvaluatorService:
         return steps[-1] if steps else None
 
     def _reference_episode(self, snapshot: Snapshot) -> None:
-        reward, = evaluate_protocol(self.config, snapshot.weights, snapshot.training_step,
-                                    "reference")
-        csv_rows.append_row(self.reference_csv_path, [snapshot.training_step, reward])
+        rewards = evaluate_protocol(self.config, snapshot.weights, snapshot.training_step,
+                                    "reference", self.stop)
+        if rewards is not None:  # None: stopped part-way, nothing to record
+            csv_rows.append_row(self.reference_csv_path, [snapshot.training_step, rewards[0]])
 
     def run(self) -> None:
         c = self.config
@@ -96,7 +97,9 @@ class EvaluatorService:
             if pretraining or not _due(last, step, c.eval_interval, final):
                 self.stop.wait(0.2)
                 continue
-            rewards = evaluate_protocol(c, snapshot.weights, step, "greedy")
+            rewards = evaluate_protocol(c, snapshot.weights, step, "greedy", self.stop)
+            if rewards is None:  # stopped part-way: a restarted evaluator evaluates this step again
+                break
             mean = float(np.mean(rewards))
             last = snapshot.training_step
             csv_rows.append_row(self.csv_path, [last, mean])

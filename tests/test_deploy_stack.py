@@ -56,6 +56,16 @@ def start_waves(services: dict) -> list[list[str]]:
     return waves
 
 
+def grace_s(service: dict) -> float:
+    """The service's stop_grace_period in seconds (compose prints Go durations, "1m0s"): how long
+    `docker compose stop` waits after SIGTERM before it kills; 10 s where none is set."""
+    text = service.get("stop_grace_period") or "10s"
+    parts = re.fullmatch(r"(?:(\d+)h)?(?:(\d+)m)?(?:([\d.]+)s)?", text)
+    assert parts and text, f"stop_grace_period {text!r}"
+    hours, minutes, seconds = (float(g) if g else 0.0 for g in parts.groups())
+    return hours * 3600 + minutes * 60 + seconds
+
+
 def local_command(argv: list[str]) -> list[str]:
     """A container command with `muzero` (on the image's PATH) as this venv's script."""
     return [str(BIN / "muzero") if argv[0] == "muzero" else argv[0], *argv[1:]]
@@ -143,7 +153,9 @@ def test_compose_commands_start_every_service(redis_server, tmp_path) -> None:
                 assert check.returncode == 0 and "SERVING" in out, (name, out, err)
     finally:
         codes = {}
-        for wave in reversed(waves):  # dependents first, as compose stops them
+        # as compose stops them: dependents first, each given its stop_grace_period after SIGTERM
+        # (a cold numba cache can hold a service in its first compile for half a minute on CI)
+        for wave in reversed(waves):
             started = [name for name in wave if name in processes]
             for name in started:
                 if processes[name].poll() is None:

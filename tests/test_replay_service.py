@@ -67,7 +67,9 @@ def test_sampled_frequencies_match_the_priorities(redis_server) -> None:
             n += 4096
         expected = np.sqrt(raw + 1e-6) / np.sqrt(raw + 1e-6).sum()
         chi2 = float(((counts - n * expected) ** 2 / (n * expected)).sum())
-        assert chi2 < 24.3, (counts / n, expected)  # 99.9% quantile, 7 degrees of freedom
+        # the 1 - 1e-6 quantile at 7 degrees of freedom: the replay's seed differs per run (its
+        # prefix), so a 99.9% bound failed one CI run in a thousand (chi2 26.2 once)
+        assert chi2 < 40.5, (chi2, counts / n, expected)
         # and the priorities are durable: Redis holds them for a restarted replay
         stored = next(iter(r.store.load()))[1].priorities
         np.testing.assert_allclose(stored, raw)
