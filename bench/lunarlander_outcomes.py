@@ -10,7 +10,10 @@ record how its episode ended, nothing else changes.
 
 Prints one JSON object: counts and shares per outcome; per outcome the mean return and length,
 how many ended with a leg on the ground and the mean final height (observation[1], 0 at the
-pad): a timed-out lander on the ground is sliding or rocking, one above it hovers.
+pad): a timed-out lander on the ground is sliding or rocking, one above it hovers. And how close
+the greedy choices were (`decisions`): per move, the most-visited action's share of the root's
+visits minus the runner-up's; a policy whose moves are won by a visit or two swings with small
+changes of the network.
 """
 
 from __future__ import annotations
@@ -91,6 +94,34 @@ def recorded_envs(episodes: list[Episode]) -> Iterator[None]:
         self_play.make_env = original
 
 
+@contextlib.contextmanager
+def recorded_searches(visit_counts: list[np.ndarray]) -> Iterator[None]:
+    """`self_play.search` recording each root's visit counts [B, A] while the block runs."""
+    original = self_play.search
+
+    def recording(*args: Any, **kwargs: Any) -> Any:
+        result = original(*args, **kwargs)
+        visit_counts.append(np.array(result.visit_counts, np.float64))
+        return result
+
+    self_play.search = recording
+    try:
+        yield
+    finally:
+        self_play.search = original
+
+
+def decision_margins(visit_counts: list[np.ndarray]) -> dict[str, Any]:
+    """The most-visited action's visit share minus the runner-up's, over every move searched."""
+    counts = np.concatenate(visit_counts)
+    shares = np.sort(counts / counts.sum(1, keepdims=True), axis=1)
+    margin = shares[:, -1] - shares[:, -2]
+    return {"moves": len(margin), "median_margin": round(float(np.median(margin)), 3),
+            "mean_top_share": round(float(shares[:, -1].mean()), 3),
+            "share_within_0.05": round(float((margin <= 0.05).mean()), 3),
+            "share_within_0.1": round(float((margin <= 0.1).mean()), 3)}
+
+
 def load_weights(run_dir: Path, checkpoint: Path | None) -> tuple[MuZeroConfig, InferenceWeights, int]:
     from muzero_cli.embedded_trainer import load_run_config
 
@@ -135,10 +166,12 @@ def main() -> None:
     args = parser.parse_args()
     config, weights, step = load_weights(args.run_dir, args.checkpoint)
     episodes: list[Episode] = []
-    with recorded_envs(episodes):
+    visit_counts: list[np.ndarray] = []
+    with recorded_envs(episodes), recorded_searches(visit_counts):
         returns = self_play.evaluate(config, weights, args.episodes, args.seed)
-    assert len(episodes) == len(returns)
-    print(json.dumps({"run_dir": str(args.run_dir), "step": step, **summarise(episodes)}))
+    assert returns is not None and len(episodes) == len(returns)
+    print(json.dumps({"run_dir": str(args.run_dir), "step": step, **summarise(episodes),
+                      "decisions": decision_margins(visit_counts)}))
 
 
 if __name__ == "__main__":
