@@ -1,0 +1,49 @@
+"""bench/lunarlander_outcomes.py: its episode classes and decision margins on hand-made cases,
+and the greedy episodes it records being the evaluator's own."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+import torch
+
+from muzero_core import self_play
+from muzero_core.config import load_config
+from muzero_core.inference import export_weights
+from muzero_core.networks import MuZeroNetwork, NetworkShape
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
+import lunarlander_outcomes as outcomes  # noqa: E402
+
+
+def test_outcomes_follow_the_final_reward_and_the_time_limit() -> None:
+    assert outcomes.classify(100.0, True, False) == outcomes.LANDED
+    assert outcomes.classify(-100.0, True, False) == outcomes.CRASHED
+    assert outcomes.classify(-0.3, False, True) == outcomes.TIMED_OUT
+    assert outcomes.classify(2.0, True, False) == outcomes.OTHER
+
+
+def test_decision_margins_on_hand_counted_visits() -> None:
+    counts = [np.array([[30, 10, 5, 5], [20, 19, 6, 5]]), np.array([[25, 25, 0, 0]])]
+    found = outcomes.decision_margins(counts)
+    # margins 0.4, 0.02, 0.0 (of 50 visits each); top shares 0.6, 0.4, 0.5
+    assert found["moves"] == 3 and found["median_margin"] == pytest.approx(0.02)
+    assert found["mean_top_share"] == pytest.approx(0.5)
+    assert found["share_within_0.05"] == pytest.approx(2 / 3, abs=1e-3)
+
+
+def test_recording_changes_no_episode() -> None:
+    config = load_config("cartpole", ["num_simulations=4", "max_episode_steps=40"])
+    torch.manual_seed(0)
+    weights = export_weights(MuZeroNetwork(NetworkShape.from_config(config, 4, 2)))
+    plain = self_play.evaluate(config, weights, 3, seed=2)
+    visits: list[np.ndarray] = []
+    search = self_play.search
+    with outcomes.recorded_searches(visits):
+        recorded = self_play.evaluate(config, weights, 3, seed=2)
+    assert recorded == plain and self_play.search is search  # put back afterwards
+    assert sum(len(v) for v in visits) == sum(plain)  # one root per move (CartPole pays 1 a move)
+    assert all(v.sum(1).min() >= 4 for v in visits)
