@@ -33,6 +33,7 @@ from muzero_core import self_play
 from muzero_core.checkpoint import load_latest
 from muzero_core.config import MuZeroConfig
 from muzero_core.inference import InferenceWeights, export_weights
+from muzero_core.learner import acting_state
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 
 LANDED, CRASHED, TIMED_OUT, OTHER = "landed", "crashed", "timed_out", "other"
@@ -137,7 +138,7 @@ def load_weights(run_dir: Path, checkpoint: Path | None) -> tuple[MuZeroConfig, 
         state = found[0]["learner"]
     obs_dim, actions = self_play.env_spaces(config)
     network = MuZeroNetwork(NetworkShape.from_config(config, obs_dim, actions))
-    network.load_state_dict(state["model"])
+    network.load_state_dict(acting_state(state))  # what the evaluator played with
     network.eval()
     return config, export_weights(network), int(state["step"])
 

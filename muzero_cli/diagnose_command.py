@@ -85,6 +85,7 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
     from muzero_cli.experiments.grid import paper_label
     from muzero_core.checkpoint import load_latest
     from muzero_core.diagnostics import replay_for_horizon, sample_windows, unroll_errors
+    from muzero_core.learner import acting_state
     from muzero_core.networks import MuZeroNetwork, NetworkShape
 
     if not (run_dir / "config.yaml").is_file():
@@ -96,7 +97,7 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
     state, arrays = found
     shape = NetworkShape.from_config(config, arrays["obs"].shape[1], arrays["policy"].shape[1])
     network = MuZeroNetwork(shape)
-    network.load_state_dict(state["learner"]["model"])
+    network.load_state_dict(acting_state(state["learner"]))  # what the run played with
     network.eval()
     replay = replay_for_horizon(arrays, config, horizon or 3 * config.unroll_steps)
     batch = sample_windows(replay, samples, seed)

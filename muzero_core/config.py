@@ -67,6 +67,10 @@ class MuZeroConfig:
     # clip the gradient's global L2 norm to this before each step (EfficientZero and LightZero
     # clip; the paper's code did not); 0: no clipping
     max_grad_norm: float = 0.0
+    # the actors, reanalysis and the evaluator play with an exponential moving average of the
+    # learner's weights, this decay per optimiser step (warmed up as min(decay, (1 + t) / (10 + t)));
+    # 0: with the learner's own weights, as the paper
+    weights_average_decay: float = 0.0
     # where the learner's network, optimiser and batches live: auto (cuda when available), cpu,
     # cuda, cuda:N. The search always runs on the CPU (compiled), with weights copied there.
     device: str = "auto"
@@ -199,6 +203,8 @@ def _validate(c: MuZeroConfig) -> None:
                  "consistency_weight", "priority_alpha", "train_steps_per_env_step",
                  "rate_limit_slack"):
         _check(getattr(c, name) >= 0, name, f"must be 0 or more, got {getattr(c, name)}")
+    _check(0.0 <= c.weights_average_decay < 1.0, "weights_average_decay",
+           f"must be in [0, 1), got {c.weights_average_decay}")
     # below the minimum, sampling would wait for ever for positions the cap keeps evicting
     _check(c.replay_max_positions == 0 or c.replay_max_positions >= c.min_replay_positions,
            "replay_max_positions", f"{c.replay_max_positions} is below min_replay_positions="

@@ -34,12 +34,22 @@ def resolve_device(name: str) -> torch.device:
     return device
 
 
+def acting_state(learner_state: dict[str, Any]) -> dict[str, Any]:
+    """The network weights a run acted and was evaluated with, from a `Learner.state_dict()`."""
+    return learner_state.get("average", learner_state["model"])
+
+
 class Learner:
     def __init__(self, config: MuZeroConfig, shape: NetworkShape, seed: int) -> None:
         torch.manual_seed(seed)
         self.config = config
         self.device = resolve_device(config.device)
         self.network = MuZeroNetwork(shape).to(self.device)
+        # what acting sees: the network itself, or a moving average of it (weights_average_decay)
+        self.average = (MuZeroNetwork(shape).to(self.device).requires_grad_(False)
+                        if config.weights_average_decay > 0 else None)
+        if self.average is not None:
+            self.average.load_state_dict(self.network.state_dict())
         self.optimizer = torch.optim.Adam(self.network.parameters(), lr=config.lr_init,
                                           weight_decay=config.weight_decay)
         self.weights = LossWeights(config.value_loss_weight, config.reconstruction_weight,
@@ -77,18 +87,38 @@ class Learner:
         if self.config.max_grad_norm > 0:
             torch.nn.utils.clip_grad_norm_(self.network.parameters(), self.config.max_grad_norm)
         self.optimizer.step()
+        if self.average is not None:
+            self._update_average()
         self.step += 1
         return out.terms, out.priorities
 
+    @torch.no_grad()
+    def _update_average(self) -> None:
+        # warmed up so the first steps are not averaged with the random initial weights
+        decay = min(self.config.weights_average_decay, (1 + self.step) / (10 + self.step))
+        averaged = list(self.average.parameters())
+        torch._foreach_lerp_(averaged, list(self.network.parameters()), 1.0 - decay)
+
+    @property
+    def acting_network(self) -> MuZeroNetwork:
+        """The weights the actors, reanalysis and the evaluator get."""
+        return self.average if self.average is not None else self.network
+
     def export(self) -> InferenceWeights:
-        return export_weights(self.network)
+        return export_weights(self.acting_network)
 
     def state_dict(self) -> dict[str, Any]:
-        return {"model": self.network.state_dict(), "optimizer": self.optimizer.state_dict(),
-                "step": self.step}
+        state = {"model": self.network.state_dict(), "optimizer": self.optimizer.state_dict(),
+                 "step": self.step}
+        if self.average is not None:
+            state["average"] = self.average.state_dict()
+        return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
-        """Loads a checkpoint made on any device onto this learner's."""
+        """Loads a checkpoint made on any device onto this learner's. A checkpoint without an
+        average (one made with weights_average_decay 0) starts the average at its weights."""
         self.network.load_state_dict(state["model"])
         self.optimizer.load_state_dict(state["optimizer"])
         self.step = int(state["step"])
+        if self.average is not None:
+            self.average.load_state_dict(acting_state(state))

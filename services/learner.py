@@ -231,7 +231,7 @@ class LearnerService:
                 return
         self.version = version
         self.parameters.publish(self.version, self.learner.step, self.learner.training_step,
-                                self.learner.network.state_dict())
+                                self.learner.acting_network.state_dict())
         self.metrics.version.set(self.version)
 
     def _queue_priorities(self, shard: int, ids: np.ndarray, values: np.ndarray) -> None:
