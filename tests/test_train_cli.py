@@ -120,19 +120,17 @@ def test_a_checkpoint_that_cannot_be_written_does_not_stop_training(tmp_path: Pa
     assert "could not write the checkpoint of step 0" in caplog.text
 
 
-def ignore_sigint() -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
-
-
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_ctrl_c_and_sigterm_checkpoint_and_exit_without_a_traceback(tmp_path: Path, sig: int) -> None:
     out = tmp_path / "stopped"
     # started with SIGINT ignored, as `nohup muzero train ... &` from a script starts it: the
     # command must still stop on it (Python alone would never raise KeyboardInterrupt then)
-    process = subprocess.Popen([sys.executable, "-m", "muzero_cli.main", "train", "cartpole",
-                                "--steps", "100000", "--out", str(out), "--quiet", *TINY],
-                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
-                               preexec_fn=ignore_sigint)
+    # (a shell's `trap "" INT` then exec, not a preexec_fn: a fork that runs Python in the child
+    # of this gRPC-using test process can abort there, grpc/grpc#43055)
+    process = subprocess.Popen(["sh", "-c", 'trap "" INT; exec "$@"', "sh", sys.executable, "-m",
+                                "muzero_cli.main", "train", "cartpole", "--steps", "100000", "--out",
+                                str(out), "--quiet", *TINY],
+                               stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     try:
         deadline = time.monotonic() + 120
         while not rows(out / "metrics.csv") and time.monotonic() < deadline:
