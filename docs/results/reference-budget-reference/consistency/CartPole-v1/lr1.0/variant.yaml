@@ -7,6 +7,11 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
+- 5
+- 6
+- 7
 protocol: reference
 seeds_planned:
 - 0
@@ -36,3 +41,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed2
   wall_s: 160.38
   env_steps: 6757
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed3
+  wall_s: 240.1
+  env_steps: 6829
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed4
+  wall_s: 179.31
+  env_steps: 6763
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed5
+  wall_s: 127.74
+  env_steps: 6917
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed6
+  wall_s: 1921.9
+  env_steps: 6945
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed7
+  wall_s: 132.72
+  env_steps: 6914

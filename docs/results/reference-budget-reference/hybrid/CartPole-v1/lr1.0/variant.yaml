@@ -7,6 +7,11 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
+- 5
+- 6
+- 7
 protocol: reference
 seeds_planned:
 - 0
@@ -37,3 +42,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed2
   wall_s: 197.68
   env_steps: 7189
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed3
+  wall_s: 124.0
+  env_steps: 6751
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed4
+  wall_s: 134.61
+  env_steps: 6850
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed5
+  wall_s: 161.31
+  env_steps: 6986
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed6
+  wall_s: 134.32
+  env_steps: 6943
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed7
+  wall_s: 129.23
+  env_steps: 6994

@@ -7,6 +7,11 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
+- 5
+- 6
+- 7
 protocol: reference
 seeds_planned:
 - 0
@@ -38,3 +43,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed2
   wall_s: 243.21
   env_steps: 10223
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed3
+  wall_s: 250.35
+  env_steps: 10210
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed4
+  wall_s: 223.81
+  env_steps: 10370
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed5
+  wall_s: 173.33
+  env_steps: 10464
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed6
+  wall_s: 169.79
+  env_steps: 10427
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed7
+  wall_s: 177.3
+  env_steps: 10082

@@ -8,6 +8,11 @@ seeds:
 - 1
 - 2
 - 3
+- 4
+- 5
+- 6
+- 7
+- 8
 protocol: reference
 seeds_planned:
 - 0
@@ -41,3 +46,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed3
   wall_s: 3646.63
   env_steps: 6919
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed4
+  wall_s: 127.01
+  env_steps: 6817
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed5
+  wall_s: 111.94
+  env_steps: 6767
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed6
+  wall_s: 125.32
+  env_steps: 6831
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed7
+  wall_s: 113.76
+  env_steps: 6846
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr0.5/seed8
+  wall_s: 106.78
+  env_steps: 6742

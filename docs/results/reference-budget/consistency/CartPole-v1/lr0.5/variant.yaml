@@ -8,6 +8,11 @@ seeds:
 - 1
 - 2
 - 3
+- 4
+- 5
+- 6
+- 7
+- 8
 protocol: greedy
 seeds_planned:
 - 0
@@ -41,3 +46,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed3
   wall_s: 167.45
   env_steps: 6812
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed4
+  wall_s: 312.9
+  env_steps: 6757
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed5
+  wall_s: 129.53
+  env_steps: 6769
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed6
+  wall_s: 110.44
+  env_steps: 7059
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed7
+  wall_s: 126.66
+  env_steps: 6891
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed8
+  wall_s: 123.11
+  env_steps: 6872

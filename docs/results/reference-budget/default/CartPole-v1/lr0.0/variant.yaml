@@ -8,6 +8,11 @@ seeds:
 - 1
 - 2
 - 3
+- 4
+- 5
+- 6
+- 7
+- 8
 protocol: greedy
 seeds_planned:
 - 0
@@ -40,3 +45,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed3
   wall_s: 163.94
   env_steps: 6921
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed4
+  wall_s: 172.61
+  env_steps: 7093
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed5
+  wall_s: 120.64
+  env_steps: 6975
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed6
+  wall_s: 140.04
+  env_steps: 7083
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed7
+  wall_s: 118.04
+  env_steps: 6887
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed8
+  wall_s: 120.27
+  env_steps: 6826

@@ -7,6 +7,11 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
+- 5
+- 6
+- 7
 protocol: greedy
 seeds_planned:
 - 0
@@ -37,3 +42,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed2
   wall_s: 197.56
   env_steps: 6797
+- seed: 3
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed3
+  wall_s: 158.37
+  env_steps: 6821
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed4
+  wall_s: 127.69
+  env_steps: 6894
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed5
+  wall_s: 130.64
+  env_steps: 7052
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed6
+  wall_s: 115.54
+  env_steps: 6761
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed7
+  wall_s: 137.11
+  env_steps: 6997

@@ -8,6 +8,11 @@ seeds:
 - 1
 - 2
 - 3
+- 4
+- 5
+- 6
+- 7
+- 8
 protocol: greedy
 seeds_planned:
 - 0
@@ -41,3 +46,23 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed3
   wall_s: 193.55
   env_steps: 7062
+- seed: 4
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed4
+  wall_s: 182.69
+  env_steps: 6865
+- seed: 5
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed5
+  wall_s: 132.9
+  env_steps: 6785
+- seed: 6
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed6
+  wall_s: 130.51
+  env_steps: 7215
+- seed: 7
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed7
+  wall_s: 151.63
+  env_steps: 6984
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed8
+  wall_s: 109.29
+  env_steps: 6796
