@@ -13,6 +13,7 @@ seeds:
 - 6
 - 7
 - 8
+- 9
 protocol: reference
 seeds_planned:
 - 0
@@ -65,3 +66,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed8
   wall_s: 120.27
   env_steps: 6826
+- seed: 9
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/default/CartPole-v1/lr0.0/seed9
+  wall_s: 119.04
+  env_steps: 6977

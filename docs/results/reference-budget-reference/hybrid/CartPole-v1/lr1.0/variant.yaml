@@ -12,6 +12,7 @@ seeds:
 - 5
 - 6
 - 7
+- 8
 protocol: reference
 seeds_planned:
 - 0
@@ -62,3 +63,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed7
   wall_s: 129.23
   env_steps: 6994
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed8
+  wall_s: 126.1
+  env_steps: 7007

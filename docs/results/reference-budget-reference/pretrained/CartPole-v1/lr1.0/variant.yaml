@@ -12,6 +12,7 @@ seeds:
 - 5
 - 6
 - 7
+- 8
 protocol: reference
 seeds_planned:
 - 0
@@ -63,3 +64,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed7
   wall_s: 177.3
   env_steps: 10082
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed8
+  wall_s: 170.92
+  env_steps: 10093

@@ -12,6 +12,7 @@ seeds:
 - 5
 - 6
 - 7
+- 8
 protocol: greedy
 seeds_planned:
 - 0
@@ -61,3 +62,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed7
   wall_s: 132.72
   env_steps: 6914
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed8
+  wall_s: 134.4
+  env_steps: 6881

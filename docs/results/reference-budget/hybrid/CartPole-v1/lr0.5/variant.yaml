@@ -12,6 +12,7 @@ seeds:
 - 5
 - 6
 - 7
+- 8
 protocol: greedy
 seeds_planned:
 - 0
@@ -62,3 +63,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed7
   wall_s: 137.11
   env_steps: 6997
+- seed: 8
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed8
+  wall_s: 127.22
+  env_steps: 6909
