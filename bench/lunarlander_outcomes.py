@@ -33,8 +33,8 @@ from muzero_core import self_play
 from muzero_core.checkpoint import load_latest
 from muzero_core.config import MuZeroConfig
 from muzero_core.inference import InferenceWeights, export_weights
-from muzero_core.learner import acting_state
-from muzero_core.networks import MuZeroNetwork, NetworkShape
+from muzero_core.learner import load_acting_network
+from muzero_core.networks import NetworkShape
 
 LANDED, CRASHED, TIMED_OUT, OTHER = "landed", "crashed", "timed_out", "other"
 
@@ -137,9 +137,7 @@ def load_weights(run_dir: Path, checkpoint: Path | None) -> tuple[MuZeroConfig, 
             raise SystemExit(f"{run_dir}: no checkpoint in checkpoints/")
         state = found[0]["learner"]
     obs_dim, actions = self_play.env_spaces(config)
-    network = MuZeroNetwork(NetworkShape.from_config(config, obs_dim, actions))
-    network.load_state_dict(acting_state(state))  # what the evaluator played with
-    network.eval()
+    network = load_acting_network(state, NetworkShape.from_config(config, obs_dim, actions))
     return config, export_weights(network), int(state["step"])
 
 

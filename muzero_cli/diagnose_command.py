@@ -85,8 +85,8 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
     from muzero_cli.experiments.grid import paper_label
     from muzero_core.checkpoint import load_latest
     from muzero_core.diagnostics import replay_for_horizon, sample_windows, unroll_errors
-    from muzero_core.learner import acting_state
-    from muzero_core.networks import MuZeroNetwork, NetworkShape
+    from muzero_core.learner import load_acting_network
+    from muzero_core.networks import NetworkShape
 
     if not (run_dir / "config.yaml").is_file():
         raise ConfigError(f"{run_dir}: no config.yaml there (not a run directory)")
@@ -96,9 +96,7 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
         raise NoCheckpoint(f"{run_dir}: no checkpoint with a stored replay buffer in checkpoints/")
     state, arrays = found
     shape = NetworkShape.from_config(config, arrays["obs"].shape[1], arrays["policy"].shape[1])
-    network = MuZeroNetwork(shape)
-    network.load_state_dict(acting_state(state["learner"]))  # what the run played with
-    network.eval()
+    network = load_acting_network(state["learner"], shape)
     replay = replay_for_horizon(arrays, config, horizon or 3 * config.unroll_steps)
     batch = sample_windows(replay, samples, seed)
     rows = unroll_errors(network, batch, config.unroll_steps, seed)

@@ -5,6 +5,7 @@ embedded trainer, or the learner service)."""
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import numpy as np
@@ -39,6 +40,14 @@ def acting_state(learner_state: dict[str, Any]) -> dict[str, Any]:
     return learner_state.get("average", learner_state["model"])
 
 
+def load_acting_network(learner_state: dict[str, Any], shape: NetworkShape) -> MuZeroNetwork:
+    """The network a checkpoint's run played with (its weights average, if it kept one), in eval
+    mode: what `muzero diagnose` and the outcome benchmark measure."""
+    network = MuZeroNetwork(shape)
+    network.load_state_dict(acting_state(learner_state))
+    return network.eval()
+
+
 class Learner:
     def __init__(self, config: MuZeroConfig, shape: NetworkShape, seed: int) -> None:
         torch.manual_seed(seed)
@@ -46,10 +55,12 @@ class Learner:
         self.device = resolve_device(config.device)
         self.network = MuZeroNetwork(shape).to(self.device)
         # what acting sees: the network itself, or a moving average of it (weights_average_decay)
-        self.average = (MuZeroNetwork(shape).to(self.device).requires_grad_(False)
+        self.average = (copy.deepcopy(self.network).requires_grad_(False)
                         if config.weights_average_decay > 0 else None)
+        # parameters keep their identity across load_state_dict (copied in place): listed once
+        self._averaged: tuple[list[torch.Tensor], list[torch.Tensor]] | None = None
         if self.average is not None:
-            self.average.load_state_dict(self.network.state_dict())
+            self._averaged = (list(self.average.parameters()), list(self.network.parameters()))
         self.optimizer = torch.optim.Adam(self.network.parameters(), lr=config.lr_init,
                                           weight_decay=config.weight_decay)
         self.weights = LossWeights(config.value_loss_weight, config.reconstruction_weight,
@@ -96,8 +107,8 @@ class Learner:
     def _update_average(self) -> None:
         # warmed up so the first steps are not averaged with the random initial weights
         decay = min(self.config.weights_average_decay, (1 + self.step) / (10 + self.step))
-        averaged = list(self.average.parameters())
-        torch._foreach_lerp_(averaged, list(self.network.parameters()), 1.0 - decay)
+        averaged, learned = self._averaged
+        torch._foreach_lerp_(averaged, learned, 1.0 - decay)
 
     @property
     def acting_network(self) -> MuZeroNetwork:

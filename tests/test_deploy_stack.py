@@ -61,7 +61,7 @@ def grace_s(service: dict) -> float:
     `docker compose stop` waits after SIGTERM before it kills; 10 s where none is set."""
     text = service.get("stop_grace_period") or "10s"
     parts = re.fullmatch(r"(?:(\d+)h)?(?:(\d+)m)?(?:([\d.]+)s)?", text)
-    assert parts and text, f"stop_grace_period {text!r}"
+    assert parts, f"stop_grace_period {text!r}"
     hours, minutes, seconds = (float(g) if g else 0.0 for g in parts.groups())
     return hours * 3600 + minutes * 60 + seconds
 
