@@ -112,7 +112,12 @@ def test_compose_commands_start_every_service(redis_server, tmp_path) -> None:
             for name in wave:
                 service = services[name]
                 env = {k: v for k, v in os.environ.items() if not k.startswith("MUZERO_")}
-                env.update({k: adapt(name, v) for k, v in image_env().items() if k != "PATH"})
+                # not NUMBA_CACHE_DIR: the image's points at the cache its build warmed; mapped to a
+                # fresh folder here, every service compiled the search from nothing at once (tens of
+                # seconds on 2 loaded cores, past even the grace period). The package's own cache,
+                # warmed by the tests before, stands in for the image's.
+                env.update({k: adapt(name, v) for k, v in image_env().items()
+                            if k not in ("PATH", "NUMBA_CACHE_DIR")})
                 env.update({k: adapt(name, v) for k, v in service["environment"].items()})
                 env["MUZERO_GRPC_PORT"] = str(grpc[name])
                 env["MUZERO_METRICS_PORT"] = str(free_port())
