@@ -7,6 +7,11 @@ run's eval.csv; seeds 10,000 + i as there at step 0): each environment it makes 
 record how its episode ended, nothing else changes.
 
     .venv/bin/python bench/lunarlander_outcomes.py RUN_DIR [--checkpoint PATH] [--episodes 20]
+        [--simulations N] [--temperature T]
+
+`--simulations` searches with N simulations instead of the run's; `--temperature` draws each
+action from the visit counts at that temperature (self-play's choice, without its root noise)
+instead of taking the most-visited one: whether the greedy policy, not the network, is what fails.
 
 Prints one JSON object: counts and shares per outcome; per outcome the mean return and length,
 how many ended with a leg on the ground and the mean final height (observation[1], 0 at the
@@ -20,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import dataclasses
 import json
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -162,14 +168,22 @@ def main() -> None:
     parser.add_argument("--checkpoint", type=Path, help="a step_N.pt (default: the run's newest)")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=10_000, help="episode i plays seed SEED + i")
+    parser.add_argument("--simulations", type=int, help="simulations per move (default: the run's)")
+    parser.add_argument("--temperature", type=float, default=0.0,
+                        help="draw actions from the visits at this temperature (default 0: greedy)")
     args = parser.parse_args()
     config, weights, step = load_weights(args.run_dir, args.checkpoint)
+    if args.simulations is not None:
+        config = dataclasses.replace(config, num_simulations=args.simulations)
     episodes: list[Episode] = []
     visit_counts: list[np.ndarray] = []
     with recorded_envs(episodes), recorded_searches(visit_counts):
-        returns = self_play.evaluate(config, weights, args.episodes, args.seed)
+        returns = self_play.evaluate(config, weights, args.episodes, args.seed,
+                                     temperature=args.temperature)
     assert returns is not None and len(episodes) == len(returns)
-    print(json.dumps({"run_dir": str(args.run_dir), "step": step, **summarise(episodes),
+    print(json.dumps({"run_dir": str(args.run_dir), "step": step,
+                      "simulations": config.num_simulations, "temperature": args.temperature,
+                      **summarise(episodes),
                       "decisions": decision_margins(visit_counts)}))
 
 

@@ -150,8 +150,10 @@ def evaluate_protocol(config: MuZeroConfig, weights: InferenceWeights, training_
 
 
 def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, seed: int,
-             root_noise: bool = False, stop: threading.Event | None = None) -> list[float] | None:
-    """Total reward of `episodes` episodes playing the most-visited action; the root's Dirichlet
+             root_noise: bool = False, stop: threading.Event | None = None,
+             temperature: float = 0.0) -> list[float] | None:
+    """Total reward of `episodes` episodes playing the most-visited action (or, with a
+    `temperature` > 0, an action drawn from the visits as self-play draws it); the root's Dirichlet
     noise only with `root_noise` (the reference code's test worker kept it on). Returns None as
     soon as `stop` is set: a service asked to stop should not play on for a minute of LunarLander
     episodes whose result nobody will read."""
@@ -166,7 +168,7 @@ def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, see
             break
         idx = np.flatnonzero(active)
         result = search(weights, obs[idx], params, rng if root_noise else None)
-        actions = choose_actions(result.visit_counts, 0.0, rng)
+        actions = choose_actions(result.visit_counts, temperature, rng)
         for j, i in enumerate(idx):
             o, r, term, trunc, _ = envs[i].step(int(actions[j]))
             returns[i] += r

@@ -47,3 +47,25 @@ def test_recording_changes_no_episode() -> None:
     assert recorded == plain and self_play.search is search  # put back afterwards
     assert sum(len(v) for v in visits) == sum(plain)  # one root per move (CartPole pays 1 a move)
     assert all(v.sum(1).min() >= 4 for v in visits)
+
+
+def test_a_temperature_draws_from_the_visits_and_zero_takes_the_most_visited(monkeypatch) -> None:
+    config = load_config("cartpole", ["num_simulations=7", "max_episode_steps=30"])
+    torch.manual_seed(1)
+    weights = export_weights(MuZeroNetwork(NetworkShape.from_config(config, 4, 2)))
+    chosen: list[tuple[float, np.ndarray, np.ndarray]] = []
+    original = self_play.choose_actions
+
+    def recording(visits: np.ndarray, temperature: float, rng: np.random.Generator) -> np.ndarray:
+        actions = original(visits, temperature, rng)
+        chosen.append((temperature, np.array(visits), actions))
+        return actions
+
+    monkeypatch.setattr(self_play, "choose_actions", recording)
+    greedy = self_play.evaluate(config, weights, 4, seed=3)
+    assert greedy is not None and {t for t, _, _ in chosen} == {0.0}
+    assert all((a == v.argmax(1)).all() for _, v, a in chosen)
+    chosen.clear()
+    drawn = self_play.evaluate(config, weights, 4, seed=3, temperature=1.0)
+    assert drawn is not None and {t for t, _, _ in chosen} == {1.0}
+    assert sum(int((a != v.argmax(1)).sum()) for _, v, a in chosen) > 0  # not the greedy pick
