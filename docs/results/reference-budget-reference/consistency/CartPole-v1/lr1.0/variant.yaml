@@ -13,6 +13,7 @@ seeds:
 - 6
 - 7
 - 8
+- 9
 protocol: reference
 seeds_planned:
 - 0
@@ -66,3 +67,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed8
   wall_s: 134.4
   env_steps: 6881
+- seed: 9
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr1.0/seed9
+  wall_s: 161.67
+  env_steps: 6751

@@ -13,6 +13,7 @@ seeds:
 - 6
 - 7
 - 8
+- 9
 protocol: greedy
 seeds_planned:
 - 0
@@ -66,3 +67,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed8
   wall_s: 123.11
   env_steps: 6872
+- seed: 9
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/consistency/CartPole-v1/lr0.5/seed9
+  wall_s: 165.03
+  env_steps: 6842

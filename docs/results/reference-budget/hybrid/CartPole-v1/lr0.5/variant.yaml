@@ -13,6 +13,7 @@ seeds:
 - 6
 - 7
 - 8
+- 9
 protocol: greedy
 seeds_planned:
 - 0
@@ -67,3 +68,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed8
   wall_s: 127.22
   env_steps: 6909
+- seed: 9
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr0.5/seed9
+  wall_s: 224.36
+  env_steps: 7031

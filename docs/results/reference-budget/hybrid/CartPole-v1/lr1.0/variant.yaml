@@ -13,6 +13,7 @@ seeds:
 - 6
 - 7
 - 8
+- 9
 protocol: greedy
 seeds_planned:
 - 0
@@ -67,3 +68,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed8
   wall_s: 126.1
   env_steps: 7007
+- seed: 9
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/hybrid/CartPole-v1/lr1.0/seed9
+  wall_s: 226.57
+  env_steps: 6785

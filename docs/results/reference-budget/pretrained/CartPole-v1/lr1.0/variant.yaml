@@ -13,6 +13,7 @@ seeds:
 - 6
 - 7
 - 8
+- 9
 protocol: greedy
 seeds_planned:
 - 0
@@ -68,3 +69,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed8
   wall_s: 170.92
   env_steps: 10093
+- seed: 9
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/pretrained/CartPole-v1/lr1.0/seed9
+  wall_s: 310.93
+  env_steps: 10084

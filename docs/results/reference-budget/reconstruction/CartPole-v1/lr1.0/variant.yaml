@@ -13,6 +13,7 @@ seeds:
 - 6
 - 7
 - 8
+- 9
 protocol: greedy
 seeds_planned:
 - 0
@@ -66,3 +67,7 @@ runs:
   run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed8
   wall_s: 109.29
   env_steps: 6796
+- seed: 9
+  run_dir: docs/results/experiments/paper-cartpole-reference-budget/runs/reconstruction/CartPole-v1/lr1.0/seed9
+  wall_s: 189.96
+  env_steps: 7044
