@@ -15,7 +15,9 @@ instead of taking the most-visited one: whether the greedy policy, not the netwo
 
 Prints one JSON object: counts and shares per outcome; per outcome the mean return and length,
 how many ended with a leg on the ground and the mean final height (observation[1], 0 at the
-pad): a timed-out lander on the ground is sliding or rocking, one above it hovers. And how close
+pad): a timed-out lander on the ground is sliding or rocking, one above it hovers; the share of
+moves that fired the main engine, and the mean move at which a leg first touched (a lander that
+lands late either descends slowly or sits on the pad firing: these two tell which). And how close
 the greedy choices were (`decisions`): per move, the most-visited action's share of the root's
 visits minus the runner-up's; a policy whose moves are won by a visit or two swings with small
 changes of the network.
@@ -53,6 +55,8 @@ class Episode:
     final_reward: float
     on_ground: bool  # a leg touching at the end (LunarLander's observation[6:8])
     height: float  # observation[1] at the end: 0 is the pad's height
+    first_contact: int | None  # the move at which a leg first touched, None if none did
+    main_engine: int  # moves that fired the main engine (action 2)
 
 
 def classify(final_reward: float, terminated: bool, truncated: bool) -> str:
@@ -74,19 +78,26 @@ class OutcomeRecorder(gym.Wrapper):
         super().__init__(env)
         self.episodes = episodes
         self.length, self.total = 0, 0.0
+        self.first_contact: int | None = None
+        self.main_engine = 0
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         self.length, self.total = 0, 0.0
+        self.first_contact, self.main_engine = None, 0
         return self.env.reset(**kwargs)
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
         obs, reward, terminated, truncated, info = self.env.step(action)
         self.length += 1
         self.total += float(reward)
+        self.main_engine += int(action) == 2
+        touching = bool(obs[6] > 0.5 or obs[7] > 0.5)
+        if touching and self.first_contact is None:
+            self.first_contact = self.length
         if terminated or truncated:
             self.episodes.append(Episode(classify(float(reward), bool(terminated), bool(truncated)),
-                                         self.length, self.total, float(reward),
-                                         bool(obs[6] > 0.5 or obs[7] > 0.5), float(obs[1])))
+                                         self.length, self.total, float(reward), touching,
+                                         float(obs[1]), self.first_contact, self.main_engine))
         return obs, reward, terminated, truncated, info
 
 
@@ -158,6 +169,11 @@ def summarise(episodes: list[Episode]) -> dict[str, Any]:
             out[outcome]["mean_length"] = round(float(np.mean([e.length for e in chosen])), 1)
             out[outcome]["on_ground"] = sum(e.on_ground for e in chosen)
             out[outcome]["mean_final_height"] = round(float(np.mean([e.height for e in chosen])), 3)
+            out[outcome]["main_engine_share"] = round(
+                sum(e.main_engine for e in chosen) / sum(e.length for e in chosen), 3)
+            touched = [e.first_contact for e in chosen if e.first_contact is not None]
+            if touched:  # moves in the air before a leg first touched
+                out[outcome]["mean_first_contact"] = round(float(np.mean(touched)), 1)
     return out
 
 

@@ -69,3 +69,25 @@ def test_a_temperature_draws_from_the_visits_and_zero_takes_the_most_visited(mon
     drawn = self_play.evaluate(config, weights, 4, seed=3, temperature=1.0)
     assert drawn is not None and {t for t, _, _ in chosen} == {1.0}
     assert sum(int((a != v.argmax(1)).sum()) for _, v, a in chosen) > 0  # not the greedy pick
+
+
+@pytest.mark.parametrize("action", [0, 2])
+def test_the_recorder_counts_main_engine_moves_and_the_first_contact(action: int) -> None:
+    import gymnasium as gym
+
+    episodes: list[outcomes.Episode] = []
+    env = outcomes.OutcomeRecorder(gym.make("LunarLander-v3"), episodes)
+    env.reset(seed=4)
+    contact, moves, done = None, 0, False
+    while not done:
+        obs, _, terminated, truncated, _ = env.step(action)
+        moves += 1
+        if contact is None and (obs[6] > 0.5 or obs[7] > 0.5):
+            contact = moves
+        done = terminated or truncated
+    env.close()
+    (episode,) = episodes
+    assert episode.length == moves and episode.first_contact == contact
+    assert episode.main_engine == (moves if action == 2 else 0)
+    if action == 0:  # falling with no engine: it touches down and the episode ends on the ground
+        assert contact is not None and contact <= moves
