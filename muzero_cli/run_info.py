@@ -5,6 +5,7 @@ from __future__ import annotations
 import importlib.metadata
 import os
 import platform
+import subprocess
 import time
 from pathlib import Path
 
@@ -12,6 +13,26 @@ from muzero_core.config import MuZeroConfig, read_yaml, save_config
 
 PACKAGES = ("muzero-ssl", "torch", "numpy", "numba", "gymnasium")
 RUN_INFO_KEY = "run_info"
+SOURCE_ROOT = Path(__file__).resolve().parents[1]  # the checkout holding muzero_core and muzero_cli
+CODE_FOLDERS = ("muzero_core", "muzero_cli", "services", "proto")
+
+
+def code_commit(root: Path = SOURCE_ROOT) -> str:
+    """The git commit of the code that runs, with "+uncommitted" when its source folders differ
+    from it, so a result can be traced to its code; "unknown" outside a git checkout (an
+    installed wheel, a container image)."""
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(root), *args], capture_output=True, text=True,
+                              timeout=10, check=True).stdout.strip()
+
+    if not (root / ".git").exists():  # an install inside some other repository is not its code
+        return "unknown"
+    try:
+        commit = git("rev-parse", "HEAD")
+        changed = git("status", "--porcelain", "--", *CODE_FOLDERS)
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return commit + ("+uncommitted" if changed else "")
 
 
 def run_info(seed: int) -> dict[str, object]:
@@ -22,7 +43,8 @@ def run_info(seed: int) -> dict[str, object]:
         except importlib.metadata.PackageNotFoundError:
             versions[name] = "not installed"
     return {"seed": seed, "started": time.strftime("%Y-%m-%dT%H:%M:%S%z"),
-            "python": platform.python_version(), "cpus": os.cpu_count(), "versions": versions}
+            "commit": code_commit(), "python": platform.python_version(), "cpus": os.cpu_count(),
+            "versions": versions}
 
 
 def write_run_config(config: MuZeroConfig, run_dir: Path, resumed: bool) -> None:
