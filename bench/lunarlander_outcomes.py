@@ -103,13 +103,14 @@ class OutcomeRecorder(gym.Wrapper):
 
 @contextlib.contextmanager
 def recorded_envs(episodes: list[Episode]) -> Iterator[None]:
-    """`self_play.make_env` wrapped with an OutcomeRecorder while the block runs."""
-    original = self_play.make_env
-    self_play.make_env = lambda config: OutcomeRecorder(original(config), episodes)
+    """`self_play.make_frame_env` wrapped with an OutcomeRecorder while the block runs: inside
+    any action repeat, so lengths count frames and the final reward is the last frame's."""
+    original = self_play.make_frame_env
+    self_play.make_frame_env = lambda config: OutcomeRecorder(original(config), episodes)
     try:
         yield
     finally:
-        self_play.make_env = original
+        self_play.make_frame_env = original
 
 
 @contextlib.contextmanager

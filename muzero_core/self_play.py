@@ -9,6 +9,7 @@ from dataclasses import dataclass, field
 import gymnasium as gym
 import numpy as np
 
+from muzero_core.action_repeat import ActionRepeat
 from muzero_core.config import MuZeroConfig
 from muzero_core.game import GameRecord
 from muzero_core.inference import InferenceWeights, initial_inference
@@ -17,7 +18,8 @@ from muzero_core.search import SearchParams, choose_actions, params_from_config,
 REANALYSE_CHUNK = 512  # positions per batched search when reanalysing a long game
 
 
-def make_env(config: MuZeroConfig) -> gym.Env:
+def make_frame_env(config: MuZeroConfig) -> gym.Env:
+    """The configured environment, one frame per step (before any action repeat)."""
     if config.env_variant:
         # imported here: it needs Box2D, which CartPole runs should not
         from muzero_core.reference_lunarlander import make_reference_env
@@ -25,6 +27,12 @@ def make_env(config: MuZeroConfig) -> gym.Env:
         return make_reference_env(config.max_episode_steps)
     kwargs = {"max_episode_steps": config.max_episode_steps} if config.max_episode_steps else {}
     return gym.make(config.env_id, **kwargs)
+
+
+def make_env(config: MuZeroConfig) -> gym.Env:
+    """The environment the agent plays: one decision per step, `action_repeat` frames each."""
+    env = make_frame_env(config)
+    return ActionRepeat(env, config.action_repeat) if config.action_repeat > 1 else env
 
 
 def env_spaces(config: MuZeroConfig) -> tuple[int, int]:
