@@ -99,12 +99,16 @@ def test_the_views_figures_are_the_services_metrics_at_that_moment(running_up) -
     assert sorted(e.kind for e in endpoints) == ["actor", "actor", "evaluator", "learner", "reanalyze",
                                                  "replay"]
     # a gauge that changed between the two reads may have taken values neither read saw (two
-    # evaluations in a slow collect): read again until every gauge held still, at most 10 times
-    for _ in range(10):
+    # evaluations in a slow collect): each gauge is checked in a round where it held still, and
+    # every gauge must hold still in one of 20 rounds (on a loaded machine a collect is slow
+    # enough that some gauge moves in almost every round, rarely the same one)
+    gauges = {(e.name, metric) for e in endpoints for kind, metric, moves in WATCHED
+              if kind == e.kind and moves == "either"}
+    checked: set[tuple[str, str]] = set()
+    for _ in range(20):
         before = {e.name: raw_samples(e.metrics_url) for e in endpoints}
         states = collect(endpoints)
         after = {e.name: raw_samples(e.metrics_url) for e in endpoints}
-        held_still = True
         for state in states:
             name = state.endpoint.name
             assert state.health == "SERVING", (name, state.problem)
@@ -116,11 +120,10 @@ def test_the_views_figures_are_the_services_metrics_at_that_moment(running_up) -
                     assert b <= seen <= a, (name, metric, b, seen, a)
                 elif b == a:
                     assert seen == b, (name, metric, b, seen, a)
-                else:
-                    held_still = False
-        if held_still:
+                    checked.add((name, metric))
+        if checked == gauges:
             break
-    assert held_still, "the gauges changed during every one of 10 reads"
+    assert checked == gauges, f"these gauges changed during every one of 20 reads: {gauges - checked}"
     by_kind = {s.endpoint.kind: s for s in states}
     actors = [s for s in states if s.endpoint.kind == "actor"]
     f = figures(states)
