@@ -1,0 +1,106 @@
+grid: paper-lunarlander-reference
+seeds: null
+variants: null
+steps: null
+set: []
+runs:
+- variant: muzero
+  label: MuZero
+  seed: 0
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/default/LunarLander-v3/lr0.0/seed0
+- variant: lg
+  label: l^g
+  seed: 0
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/reconstruction/LunarLander-v3/lr1.0/seed0
+- variant: lc
+  label: l^c
+  seed: 0
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/consistency/LunarLander-v3/lr1.0/seed0
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 0
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/hybrid/LunarLander-v3/lr1.0/seed0
+- variant: lg-lc-pre
+  label: l^g + l^c pre
+  seed: 0
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/pretrained/LunarLander-v3/lr1.0/seed0
+- variant: muzero
+  label: MuZero
+  seed: 1
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/default/LunarLander-v3/lr0.0/seed1
+- variant: lg
+  label: l^g
+  seed: 1
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/reconstruction/LunarLander-v3/lr1.0/seed1
+- variant: lc
+  label: l^c
+  seed: 1
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/consistency/LunarLander-v3/lr1.0/seed1
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 1
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/hybrid/LunarLander-v3/lr1.0/seed1
+- variant: lg-lc-pre
+  label: l^g + l^c pre
+  seed: 1
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/pretrained/LunarLander-v3/lr1.0/seed1
+- variant: muzero
+  label: MuZero
+  seed: 2
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/default/LunarLander-v3/lr0.0/seed2
+- variant: lg
+  label: l^g
+  seed: 2
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/reconstruction/LunarLander-v3/lr1.0/seed2
+- variant: lc
+  label: l^c
+  seed: 2
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/consistency/LunarLander-v3/lr1.0/seed2
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 2
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/hybrid/LunarLander-v3/lr1.0/seed2
+- variant: lg-lc-pre
+  label: l^g + l^c pre
+  seed: 2
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/pretrained/LunarLander-v3/lr1.0/seed2
+- variant: muzero
+  label: MuZero
+  seed: 3
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/default/LunarLander-v3/lr0.0/seed3
+- variant: lg
+  label: l^g
+  seed: 3
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/reconstruction/LunarLander-v3/lr1.0/seed3
+- variant: lc
+  label: l^c
+  seed: 3
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/consistency/LunarLander-v3/lr1.0/seed3
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 3
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/hybrid/LunarLander-v3/lr1.0/seed3
+- variant: lg-lc-pre
+  label: l^g + l^c pre
+  seed: 3
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/pretrained/LunarLander-v3/lr1.0/seed3
+- variant: muzero
+  label: MuZero
+  seed: 4
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/default/LunarLander-v3/lr0.0/seed4
+- variant: lg
+  label: l^g
+  seed: 4
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/reconstruction/LunarLander-v3/lr1.0/seed4
+- variant: lc
+  label: l^c
+  seed: 4
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/consistency/LunarLander-v3/lr1.0/seed4
+- variant: lg-lc
+  label: l^g + l^c
+  seed: 4
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/hybrid/LunarLander-v3/lr1.0/seed4
+- variant: lg-lc-pre
+  label: l^g + l^c pre
+  seed: 4
+  run_dir: docs/results/experiments/paper-lunarlander-reference/runs/pretrained/LunarLander-v3/lr1.0/seed4
