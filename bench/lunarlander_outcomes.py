@@ -27,7 +27,6 @@ from __future__ import annotations
 
 import argparse
 import contextlib
-import dataclasses
 import json
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -77,13 +76,14 @@ class OutcomeRecorder(gym.Wrapper):
     def __init__(self, env: gym.Env, episodes: list[Episode]) -> None:
         super().__init__(env)
         self.episodes = episodes
-        self.length, self.total = 0, 0.0
+        self._start_episode()
+
+    def _start_episode(self) -> None:
+        self.length, self.total, self.main_engine = 0, 0.0, 0
         self.first_contact: int | None = None
-        self.main_engine = 0
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
-        self.length, self.total = 0, 0.0
-        self.first_contact, self.main_engine = None, 0
+        self._start_episode()
         return self.env.reset(**kwargs)
 
     def step(self, action: Any) -> tuple[Any, Any, bool, bool, dict[str, Any]]:
@@ -191,7 +191,7 @@ def main() -> None:
     args = parser.parse_args()
     config, weights, step = load_weights(args.run_dir, args.checkpoint)
     if args.simulations is not None:
-        config = dataclasses.replace(config, num_simulations=args.simulations)
+        config = config.replace(num_simulations=args.simulations)  # validated as any config
     episodes: list[Episode] = []
     visit_counts: list[np.ndarray] = []
     with recorded_envs(episodes), recorded_searches(visit_counts):
