@@ -3,6 +3,7 @@ replay, learner, evaluator, reanalyze and 2 actors talking gRPC."""
 
 from __future__ import annotations
 
+import statistics
 import time
 import uuid
 
@@ -64,11 +65,13 @@ def test_every_service_in_its_own_process(redis_server, tmp_path) -> None:
 
         # the loss falls: the self-supervised terms fast; reward, value and policy start near
         # the entropy of their two-hot and visit-count targets and move little in a short run
+        # (a row every 10 steps, one batch's loss each: single rows jump, so medians of 3 and
+        # 10 rows are compared; l^c starts falling only after ~200 steps)
+        wait_for(lambda: len(rows(tmp_path / "learner_metrics.csv")) >= 40, 240, "400 learner steps")
         metrics = rows(tmp_path / "learner_metrics.csv")
-        assert len(metrics) >= 10
         for term in ("reconstruction", "consistency"):
             values = [float(r[term]) for r in metrics]
-            assert sum(values[-3:]) < 0.7 * sum(values[:3]), (term, values)
+            assert statistics.median(values[-10:]) < 0.7 * statistics.median(values[:3]), (term, values)
 
         # actors may join and leave while the run goes on
         stack.find("actor-1").process.terminate()
