@@ -31,6 +31,7 @@ from tqdm import tqdm
 from muzero_cli.experiments.grid import RunSpec, experiment_presets, read_grid, resolve_runs
 from muzero_cli.experiments.layout import read_curve, write_curve_set
 from muzero_cli.interrupts import stop_signals_interrupt
+from muzero_cli.run_info import recorded_commit
 from muzero_core import csv_rows
 from muzero_core.checkpoint import list_checkpoints
 from muzero_core.config import REFERENCE_EVAL_CSV, ConfigError, save_config
@@ -242,7 +243,8 @@ def _run_summary(spec: RunSpec) -> dict[str, Any]:
     wall = csv_rows.last_field(spec.run_dir / "eval_details.csv", "wall_s")
     env_steps = csv_rows.last_field(spec.run_dir / "metrics.csv", "env_steps")
     return {"seed": spec.seed, "run_dir": str(spec.run_dir),
-            "wall_s": float(wall) if wall else None, "env_steps": int(env_steps) if env_steps else None}
+            "wall_s": float(wall) if wall else None, "env_steps": int(env_steps) if env_steps else None,
+            "commit": recorded_commit(spec.run_dir)}
 
 
 def reference_results(results: Path) -> Path:

@@ -29,7 +29,7 @@ import numpy as np
 
 from muzero_cli.experiments.grid import markdown_label, paper_label, plot_label
 from muzero_cli.experiments.layout import Curve, CurveSet, find_curve_sets, read_curve, seed_statistics
-from muzero_cli.run_info import RUN_INFO_KEY
+from muzero_cli.run_info import RUN_INFO_KEY, recorded_commit
 from muzero_cli.statistics import (
     bootstrap_interval,
     cohens_d,
@@ -191,7 +191,8 @@ def curve_sets_of_runs(run_dirs: list[Path]) -> list[CurveSet]:
         while seed in item.seeds:  # two runs with one seed: both count
             seed += 1_000_000
         item.seeds[seed] = read_curve(run_dir / "eval.csv")
-        item.meta["runs"].append({"seed": config.seed, "run_dir": str(run_dir), "wall_s": _run_wall(run_dir)})
+        item.meta["runs"].append({"seed": config.seed, "run_dir": str(run_dir), "wall_s": _run_wall(run_dir),
+                                  "commit": recorded_commit(run_dir)})
     return list(found.values())
 
 
@@ -297,6 +298,31 @@ def _compute_rows(items: list[CurveSet]) -> list[str]:
         rows.append(f"| {markdown_label(_label(item))} | {item.env} | {len(walls)} | {steps} | "
                     f"{np.mean(walls) / 60:.2f} | {np.sum(walls) / 3600:.2f} |")
     return rows
+
+
+def _run_commit(run: dict) -> str | None:
+    """The run's commit: its variant.yaml entry, else its run folder's config.yaml (a results
+    folder collected before grids copied it)."""
+    if run.get("commit"):
+        return str(run["commit"])
+    run_dir = Path(str(run.get("run_dir", "")))
+    return recorded_commit(run_dir) if run.get("run_dir") and run_dir.is_dir() else None
+
+
+def _code_section(items: list[CurveSet]) -> list[str]:
+    """Which code made the runs: each commit with its runs' count, so a table can be traced to it."""
+    counts: dict[str, int] = {}
+    for item in items:
+        for run in item.meta.get("runs", []):
+            commit = _run_commit(run) or "not recorded"
+            counts[commit] = counts.get(commit, 0) + 1
+    if not counts:
+        return []
+    lines = ["## Code", "", "The git commit each run's config.yaml names (`+uncommitted`: the source "
+             "differed from it; not recorded: the run was made before runs recorded their commit).", "",
+             "| commit | runs |", "| --- | --- |"]
+    lines += [f"| {commit} | {n} |" for commit, n in sorted(counts.items(), key=lambda x: (-x[1], x[0]))]
+    return [*lines, ""]
 
 
 def _speed_section(items: dict[tuple[str, str, str], CurveSet], keys: list[Key], envs: list[str],
@@ -474,6 +500,7 @@ def write_report(results: Path | list[Path], out: Path, window: int = WINDOW,
                   "than the sum.", "",
                   "| variant | env | runs | steps per run | minutes per run | hours in all |",
                   "| --- | --- | --- | --- | --- | --- |", *compute, ""]
+    lines += _code_section([items[(g, e, t)] for g, t in keys for e in envs if (g, e, t) in items])
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

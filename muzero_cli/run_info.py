@@ -53,3 +53,11 @@ def write_run_config(config: MuZeroConfig, run_dir: Path, resumed: bool) -> None
     path = run_dir / "config.yaml"
     info = read_yaml(path).get(RUN_INFO_KEY) if resumed and path.is_file() else None
     save_config(config, path, {RUN_INFO_KEY: info or run_info(config.seed)})
+
+
+def recorded_commit(run_dir: Path) -> str | None:
+    """The commit a run's config.yaml says made it; None for runs made before runs recorded it."""
+    path = run_dir / "config.yaml"
+    info = read_yaml(path).get(RUN_INFO_KEY) if path.is_file() else None
+    commit = info.get("commit") if isinstance(info, dict) else None
+    return str(commit) if commit else None

@@ -10,12 +10,14 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
 from cli_helpers import muzero, rows
 
 from muzero_cli.experiments.grid import read_grid, resolve_runs
 from muzero_cli.experiments.layout import read_curve, write_curve
 from muzero_cli.main import main
 from muzero_cli.report_command import parse_thresholds, permutation_p_value, write_report
+from muzero_cli.run_info import RUN_INFO_KEY, code_commit
 from muzero_core.config import ConfigError
 
 TINY = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
@@ -142,6 +144,23 @@ def test_grid_writes_the_papers_layout_table_and_figures(grid: tuple[Path, Path,
     for name in ("reconstruction", "consistency", "pretrained"):  # no runs of theirs in this grid
         assert not (results / "figures" / f"{name}.png").exists()
         assert f"(figures/{name}.png)" not in report
+
+
+def test_the_report_names_the_code_that_made_its_runs(grid: tuple[Path, Path, dict], tmp_path: Path) -> None:
+    _, out, _ = grid
+    commit = code_commit()
+    variant_file = out / "results" / "hybrid" / "CartPole-v1" / "lr1.0" / "variant.yaml"
+    variant = yaml.safe_load(variant_file.read_text())
+    assert [r["commit"] for r in variant["runs"]] == [commit, commit]
+    assert f"| {commit} | 4 |" in (out / "results" / "report.md").read_text()
+    # a run made before runs recorded their commit says so
+    old = tmp_path / "old-run"
+    shutil.copytree(run_dir(out, "default", "0.0", 0), old)
+    config = yaml.safe_load((old / "config.yaml").read_text())
+    del config[RUN_INFO_KEY]
+    (old / "config.yaml").write_text(yaml.safe_dump(config))
+    report = write_report([old], tmp_path / "report").read_text()
+    assert "| not recorded | 1 |" in report and commit not in report
 
 
 def test_rerun_skips_finished_runs_resumes_an_interrupted_one_and_survives_a_crash(
