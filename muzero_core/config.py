@@ -20,7 +20,7 @@ import yaml
 
 from muzero_core.value_scaling import transform
 
-PRESETS = ("cartpole", "lunarlander")
+PRESETS = ("cartpole", "lunarlander", "paper-lunarlander")
 # env_variant: the environment it changes (muzero_core/reference_lunarlander.py builds it)
 ENV_VARIANTS = {"reference-deterministic": "LunarLander-v3"}
 DEVICE_PATTERN = re.compile(r"auto|cpu|cuda(:\d+)?")
@@ -266,7 +266,8 @@ def read_yaml(path: Path) -> dict[str, Any]:
 
 
 def load_config(source: str, overrides: list[str] | tuple[str, ...] = ()) -> MuZeroConfig:
-    """`source` is a preset name (`cartpole`, `lunarlander`) or a path to a YAML file."""
+    """`source` is a preset name (`cartpole`, `lunarlander`, `paper-lunarlander`) or a path to a
+    YAML file."""
     if source in PRESETS:
         text = resources.files("muzero_core.presets").joinpath(f"{source}.yaml").read_text()
         values = yaml.safe_load(text)

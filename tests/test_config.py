@@ -20,12 +20,13 @@ def test_cartpole_preset_has_the_papers_settings() -> None:
     assert c.reanalyze and c.weight_decay == 1e-4 and c.value_loss_weight == 1.0
 
 
-def test_lunarlander_preset() -> None:
-    c = load_config("lunarlander")
+def test_paper_lunarlander_preset_has_the_papers_settings() -> None:
+    c = load_config("paper-lunarlander")
     assert (c.env_id, c.discount, c.td_steps, c.state_dim, c.batch_size) == \
         ("LunarLander-v3", 0.999, 30, 10, 64)
     assert c.learning_rate(20000) == pytest.approx(0.005)
     assert c.temperature(12345) == 0.35 and c.replay_buffer_size == 2000 and c.hidden == (64,)
+    assert (c.num_simulations, c.unroll_steps, c.lr_decay_rate, c.action_repeat) == (50, 10, 1.0, 1)
 
 
 def test_overrides_are_read_as_yaml_and_typed() -> None:

@@ -8,7 +8,7 @@
 # multiplied by 3 again): multiply this grid's rewards by 3 before comparing with the paper.
 # Format: see paper-cartpole.yaml.
 name: paper-lunarlander-reference
-base: lunarlander  # the paper's Table I settings for LunarLander
+base: paper-lunarlander  # the paper's Table I settings for LunarLander
 seeds: 5
 set:
   # pikaju/muzero-g src/games/lunarlander.py: DeterministicLunarLander (fixed terrain, no engine

@@ -4,7 +4,7 @@
 # added here as they are written there.
 # Format: see paper-cartpole.yaml.
 name: paper-lunarlander
-base: lunarlander
+base: paper-lunarlander  # the paper's Table I settings for LunarLander
 seeds: 3
 set:
   training_steps: 30000

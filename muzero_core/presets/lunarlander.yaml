@@ -1,4 +1,6 @@
-# LunarLander-v3 (gymnasium 1.x; the paper used v2) with the paper's settings (Table I).
+# LunarLander-v3 (gymnasium 1.x; the paper used v2). For now the paper's settings (Table I), as
+# `paper-lunarlander`; this preset takes the settings that land once they are established
+# (docs/results/lunarlander-solved/diagnosis.md), each deviation from the paper said here.
 env_id: LunarLander-v3
 state_dim: 10
 hidden: [64]
