@@ -11,7 +11,8 @@ MuZero against the reconstruction, consistency, hybrid and pretrained agents, ea
 over seeds with a band of +-1 std across seeds (ddof=1). And, since an easy
 environment saturates the final window (every variant at CartPole's 500), a learning-speed table:
 each seed's mean reward over its whole curve (the area under it per evaluation) and the first
-training step at which it reached a threshold reward. Writes report.md, table.csv, speed.csv,
+training step at which it reached a threshold reward. Last, the code: the git commit each run's
+config.yaml names, with its count of runs. Writes report.md, table.csv, speed.csv,
 comparisons.csv and figures/*.png into --out (default RESULTS_DIR).
 
 Run folders (of `muzero train` or `muzero up`: config.yaml and eval.csv) can be given instead of a
