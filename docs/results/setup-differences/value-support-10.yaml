@@ -17,5 +17,6 @@ set:
   num_envs: 1
   reference_eval_interval: 100
   value_support_size: 10
+  max_abs_return: 117  # what 10 bins hold: the config refuses a support smaller than this; targets above are clipped
 variants:
   - {name: muzero, label: MuZero, group: default, weight: 0.0}
