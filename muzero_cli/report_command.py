@@ -25,12 +25,13 @@ import argparse
 import math
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from muzero_cli.experiments.grid import markdown_label, paper_label, plot_label
 from muzero_cli.experiments.layout import Curve, CurveSet, find_curve_sets, read_curve, seed_statistics
-from muzero_cli.run_info import RUN_INFO_KEY, recorded_commit
+from muzero_cli.run_info import RUN_INFO_KEY, commit_of, recorded_commit
 from muzero_cli.statistics import (
     bootstrap_interval,
     cohens_d,
@@ -181,7 +182,7 @@ def curve_sets_of_runs(run_dirs: list[Path]) -> list[CurveSet]:
             raise ConfigError(f"{run_dir}: neither a results folder nor a run folder (config.yaml and "
                               "eval.csv)")
         values = read_yaml(run_dir / "config.yaml")
-        values.pop(RUN_INFO_KEY, None)
+        commit = commit_of(values.pop(RUN_INFO_KEY, None))
         config = from_dict(values)
         group, tag = paper_key(config)
         item = found.setdefault((group, config.env_id, tag), CurveSet(
@@ -193,7 +194,7 @@ def curve_sets_of_runs(run_dirs: list[Path]) -> list[CurveSet]:
             seed += 1_000_000
         item.seeds[seed] = read_curve(run_dir / "eval.csv")
         item.meta["runs"].append({"seed": config.seed, "run_dir": str(run_dir), "wall_s": _run_wall(run_dir),
-                                  "commit": recorded_commit(run_dir)})
+                                  "commit": commit})
     return list(found.values())
 
 
@@ -301,7 +302,7 @@ def _compute_rows(items: list[CurveSet]) -> list[str]:
     return rows
 
 
-def _run_commit(run: dict) -> str | None:
+def _run_commit(run: dict[str, Any]) -> str | None:
     """The run's commit: its variant.yaml entry, else its run folder's config.yaml (a results
     folder collected before grids copied it)."""
     if run.get("commit"):
@@ -494,14 +495,15 @@ def write_report(results: Path | list[Path], out: Path, window: int = WINDOW,
         png = out / "figures" / f"{name}.png"
         if _plot_figure(png, title, curves, items, envs):
             lines += [f"![{markdown_label(title)}](figures/{name}.png)", ""]
-    compute = _compute_rows([items[(g, e, t)] for g, t in keys for e in envs if (g, e, t) in items])
+    ordered = [items[(g, e, t)] for g, t in keys for e in envs if (g, e, t) in items]
+    compute = _compute_rows(ordered)
     if compute:
         lines += ["## Compute", "", "Wall time of each run (its trainer's clock, resumes included) on the "
                   "machine that made it; runs in parallel overlap, so the grid's elapsed time is less "
                   "than the sum.", "",
                   "| variant | env | runs | steps per run | minutes per run | hours in all |",
                   "| --- | --- | --- | --- | --- | --- |", *compute, ""]
-    lines += _code_section([items[(g, e, t)] for g, t in keys for e in envs if (g, e, t) in items])
+    lines += _code_section(ordered)
     path = out / "report.md"
     path.write_text("\n".join(lines) + "\n")
     return path

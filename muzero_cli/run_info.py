@@ -55,9 +55,13 @@ def write_run_config(config: MuZeroConfig, run_dir: Path, resumed: bool) -> None
     save_config(config, path, {RUN_INFO_KEY: info or run_info(config.seed)})
 
 
-def recorded_commit(run_dir: Path) -> str | None:
-    """The commit a run's config.yaml says made it; None for runs made before runs recorded it."""
-    path = run_dir / "config.yaml"
-    info = read_yaml(path).get(RUN_INFO_KEY) if path.is_file() else None
+def commit_of(info: object) -> str | None:
+    """The commit in a config.yaml's run_info; None for runs made before runs recorded it."""
     commit = info.get("commit") if isinstance(info, dict) else None
     return str(commit) if commit else None
+
+
+def recorded_commit(run_dir: Path) -> str | None:
+    """The commit a run's config.yaml says made it (None as `commit_of`)."""
+    path = run_dir / "config.yaml"
+    return commit_of(read_yaml(path).get(RUN_INFO_KEY)) if path.is_file() else None

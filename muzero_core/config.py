@@ -265,12 +265,19 @@ def read_yaml(path: Path) -> dict[str, Any]:
     return data
 
 
+def _preset_values(name: str) -> dict[str, Any]:
+    """A preset's keys; a preset with `base: OTHER` lists only where it differs from OTHER."""
+    text = resources.files("muzero_core.presets").joinpath(f"{name}.yaml").read_text()
+    values = yaml.safe_load(text)
+    base = values.pop("base", None)
+    return {**_preset_values(base), **values} if base else values
+
+
 def load_config(source: str, overrides: list[str] | tuple[str, ...] = ()) -> MuZeroConfig:
     """`source` is a preset name (`cartpole`, `lunarlander`, `paper-lunarlander`) or a path to a
     YAML file."""
     if source in PRESETS:
-        text = resources.files("muzero_core.presets").joinpath(f"{source}.yaml").read_text()
-        values = yaml.safe_load(text)
+        values = _preset_values(source)
     else:
         path = Path(source)
         if not path.is_file():
