@@ -142,9 +142,11 @@ class EmbeddedTrainer:
                 if budget.allows():
                     with self.lock:
                         picked = self.replay.pick_for_reanalysis(step)
+                        kept = (self.replay.stored_policies(picked[0]) if picked is not None
+                                and c.reanalyze_targets == "network-value" else None)
                     if picked is not None:
                         game_id, observations = picked
-                        policies, values, boot = reanalyse(weights, observations, params, rng)
+                        policies, values, boot = reanalyse(weights, observations, params, rng, kept)
                         with self.lock:
                             self.replay.update_targets(game_id, policies, values, boot, step)
                         budget.reanalysed += len(observations) - 1

@@ -95,6 +95,10 @@ class MuZeroConfig:
     rate_limit_slack: float = 100.0  # training steps either side may run ahead of that ratio
     reanalyze: bool = True
     reanalyze_fraction: float = 0.25  # share of search batches spent refreshing stored games
+    # what a refresh recomputes: "search", a fresh search's policy and value (MuZero Reanalyze);
+    # "network-value", the reference code's: only the values, the network's value of each stored
+    # observation (no search), the stored policies kept
+    reanalyze_targets: str = "search"
     # Evaluation and bookkeeping
     eval_interval: int = 250  # training steps between greedy evaluations
     eval_episodes: int = 4
@@ -179,6 +183,7 @@ def _coerce(name: str, value: Any, hint: Any) -> Any:
 # training_step,reward of the reference protocol (reference_eval_interval); here, not beside the
 # evaluation code, so that reading results (`muzero experiment`, every CLI start) needs no torch
 REFERENCE_EVAL_CSV = "eval_reference.csv"
+REANALYZE_TARGETS = ("search", "network-value")
 
 
 def _check(ok: bool, name: str, message: str) -> None:
@@ -219,6 +224,8 @@ def _validate(c: MuZeroConfig) -> None:
     _check(c.env_variant == "" or c.env_id == ENV_VARIANTS.get(c.env_variant), "env_variant",
            f"{c.env_variant!r} is a variant of {ENV_VARIANTS.get(c.env_variant)}, not of {c.env_id!r}"
            f" (set env_id: {ENV_VARIANTS.get(c.env_variant)})")
+    _check(c.reanalyze_targets in REANALYZE_TARGETS, "reanalyze_targets",
+           f"unknown {c.reanalyze_targets!r} (known: {', '.join(map(repr, REANALYZE_TARGETS))})")
     temps = c.visit_softmax_temperatures
     _check(len(temps) >= 1 and temps[0][0] == 0, "visit_softmax_temperatures",
            "must be a list of [from_step, temperature] starting at step 0")

@@ -321,6 +321,12 @@ class ReplayBuffer:
         start = entry.first_id - self.base_id
         return game_id, self.obs[start:start + entry.length + 1].copy()
 
+    def stored_policies(self, game_id: int) -> np.ndarray:
+        """A stored game's policy targets [T, A] (for a refresh that keeps them)."""
+        entry = self.games[game_id]
+        start = entry.first_id - self.base_id
+        return self.policy[start:start + entry.length].copy()
+
     def update_targets(self, game_id: int, policies: np.ndarray, root_values: np.ndarray,
                        bootstrap_value: float, training_step: int) -> bool:
         """Fresh search policies and values for a stored game; False if it was evicted, or if its

@@ -189,10 +189,21 @@ def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, see
 
 
 def reanalyse(weights: InferenceWeights, observations: np.ndarray, params: SearchParams,
-              rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, float]:
+              rng: np.random.Generator, stored_policies: np.ndarray | None = None,
+              ) -> tuple[np.ndarray, np.ndarray, float]:
     """Fresh search policies [T, A] and values [T] for o_0..o_{T-1}, and the network's value of
-    o_T (the bootstrap for a truncated game)."""
+    o_T (the bootstrap for a truncated game).
+
+    Given the game's `stored_policies` (reanalyze_targets: network-value, the reference code's
+    refresh) nothing is searched: the values are the network's value of each observation and the
+    policies come back as they were."""
     t_len = len(observations) - 1
+    if stored_policies is not None:
+        if stored_policies.shape[0] != t_len:
+            raise ValueError(f"{stored_policies.shape[0]} stored policies for a game of {t_len} moves")
+        values = np.concatenate([bootstrap_values(weights, observations[s:s + REANALYSE_CHUNK])
+                                 for s in range(0, t_len + 1, REANALYSE_CHUNK)])
+        return stored_policies.astype(np.float32), values[:t_len].astype(np.float32), float(values[t_len])
     policies, values = [], []
     for start in range(0, t_len, REANALYSE_CHUNK):
         chunk = observations[start:min(start + REANALYSE_CHUNK, t_len)]

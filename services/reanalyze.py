@@ -26,6 +26,17 @@ log = logging.getLogger("muzero.reanalyze")
 IDLE_WAIT_S = 0.2  # replay's budget frees up as actors insert games: ask again soon
 
 
+def kept_policies(picked: pb.ReanalysisGame, reanalyze_targets: str, moves: int,
+                  action_count: int) -> np.ndarray | None:
+    """The game's stored policies where the config refreshes only the values (None: a search)."""
+    if reanalyze_targets != "network-value":
+        return None
+    if not picked.HasField("policies"):
+        raise WireError("replay sent no stored policies, which reanalyze_targets: network-value "
+                        "needs: is replay's config the same as this one?")
+    return decode_array(picked.policies, "policies", "float32", (moves, action_count), finite=True)
+
+
 class ReanalyzeService:
     def __init__(self, ctx: ServiceContext) -> None:
         self.ctx = ctx
@@ -77,12 +88,14 @@ class ReanalyzeService:
             try:
                 obs = decode_array(picked.observations, "observations", "float32",
                                    (None, self.shape.observation_dim), finite=True)
+                kept = kept_policies(picked, self.settings.config.reanalyze_targets, len(obs) - 1,
+                                     self.shape.action_count)
             except WireError as exc:
                 log.error("malformed game from replay: %s", exc)
                 backoff.wait(self.stop)
                 continue
             started = time.perf_counter()
-            policies, values, boot = reanalyse(snapshot.weights, obs, params, rng)
+            policies, values, boot = reanalyse(snapshot.weights, obs, params, rng, kept)
             elapsed = time.perf_counter() - started
             done = self._call(shard, "UpdateTargets", pb.UpdateTargetsRequest(
                 fingerprint=self.fingerprint, game_id=picked.game_id, policies=encode_array(policies),

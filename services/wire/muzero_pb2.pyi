@@ -167,20 +167,22 @@ class ReanalysisRequest(_message.Message):
     def __init__(self, fingerprint: _Optional[_Union[ConfigFingerprint, _Mapping]] = ..., training_step: _Optional[int] = ...) -> None: ...
 
 class ReanalysisGame(_message.Message):
-    __slots__ = ("found", "game_id", "observations", "training_step", "reason", "enabled")
+    __slots__ = ("found", "game_id", "observations", "training_step", "reason", "enabled", "policies")
     FOUND_FIELD_NUMBER: _ClassVar[int]
     GAME_ID_FIELD_NUMBER: _ClassVar[int]
     OBSERVATIONS_FIELD_NUMBER: _ClassVar[int]
     TRAINING_STEP_FIELD_NUMBER: _ClassVar[int]
     REASON_FIELD_NUMBER: _ClassVar[int]
     ENABLED_FIELD_NUMBER: _ClassVar[int]
+    POLICIES_FIELD_NUMBER: _ClassVar[int]
     found: bool
     game_id: int
     observations: Tensor
     training_step: int
     reason: str
     enabled: bool
-    def __init__(self, found: _Optional[bool] = ..., game_id: _Optional[int] = ..., observations: _Optional[_Union[Tensor, _Mapping]] = ..., training_step: _Optional[int] = ..., reason: _Optional[str] = ..., enabled: _Optional[bool] = ...) -> None: ...
+    policies: Tensor
+    def __init__(self, found: _Optional[bool] = ..., game_id: _Optional[int] = ..., observations: _Optional[_Union[Tensor, _Mapping]] = ..., training_step: _Optional[int] = ..., reason: _Optional[str] = ..., enabled: _Optional[bool] = ..., policies: _Optional[_Union[Tensor, _Mapping]] = ...) -> None: ...
 
 class UpdateTargetsRequest(_message.Message):
     __slots__ = ("fingerprint", "game_id", "policies", "root_values", "bootstrap_value", "training_step")
