@@ -7,6 +7,7 @@ seeds:
 - 0
 - 1
 - 2
+protocol: greedy
 seeds_planned:
 - 0
 - 1
@@ -19,11 +20,14 @@ runs:
   run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/default/LunarLander-v3/lr0.0/seed0
   wall_s: 383.34
   env_steps: 1103648
+  commit: null
 - seed: 1
   run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/default/LunarLander-v3/lr0.0/seed1
   wall_s: 378.3
   env_steps: 1117504
+  commit: null
 - seed: 2
   run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/default/LunarLander-v3/lr0.0/seed2
   wall_s: 383.25
   env_steps: 1161760
+  commit: null

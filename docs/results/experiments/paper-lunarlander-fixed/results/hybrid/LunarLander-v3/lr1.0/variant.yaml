@@ -7,6 +7,7 @@ seeds:
 - 0
 - 1
 - 2
+protocol: greedy
 seeds_planned:
 - 0
 - 1
@@ -21,11 +22,14 @@ runs:
   run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/hybrid/LunarLander-v3/lr1.0/seed0
   wall_s: 464.76
   env_steps: 1308672
+  commit: null
 - seed: 1
   run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/hybrid/LunarLander-v3/lr1.0/seed1
   wall_s: 533.5
   env_steps: 1444672
+  commit: null
 - seed: 2
   run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/hybrid/LunarLander-v3/lr1.0/seed2
   wall_s: 503.57
   env_steps: 1423616
+  commit: null
