@@ -1,5 +1,7 @@
 """The reanalyze service: asks replay for the stored game most worth refreshing, recomputes its
-MCTS policy and value targets with the newest weights and writes them back through replay.
+MCTS policy and value targets with the newest weights (with reanalyze_targets: network-value
+only the values, from the network, keeping the stored policies replay sends) and writes them
+back through replay.
 
 Replay decides how much: it hands out games only while reanalysis stays within the config's
 share of the search (`reanalyze_fraction`), and none with reanalyze=false; this loop waits when
@@ -28,12 +30,16 @@ IDLE_WAIT_S = 0.2  # replay's budget frees up as actors insert games: ask again 
 
 def kept_policies(picked: pb.ReanalysisGame, reanalyze_targets: str, moves: int,
                   action_count: int) -> np.ndarray | None:
-    """The game's stored policies where the config refreshes only the values (None: a search)."""
-    if reanalyze_targets != "network-value":
+    """The game's stored policies where the config refreshes only the values (None: a search).
+    Replay sends them exactly when its config says network-value, so their presence tells
+    whether the two configs agree."""
+    sent = picked.HasField("policies")
+    if sent != (reanalyze_targets == "network-value"):
+        theirs = "network-value" if sent else "search"
+        raise WireError(f"replay's config has reanalyze_targets: {theirs}, this one's "
+                        f"{reanalyze_targets}: start both with the same config")
+    if not sent:
         return None
-    if not picked.HasField("policies"):
-        raise WireError("replay sent no stored policies, which reanalyze_targets: network-value "
-                        "needs: is replay's config the same as this one?")
     return decode_array(picked.policies, "policies", "float32", (moves, action_count), finite=True)
 
 
@@ -109,4 +115,5 @@ class ReanalyzeService:
                 self.metrics.stale.inc()
             self.metrics.games.inc()
             self.metrics.positions.inc(len(values))
-            self.metrics.simulations_per_s.set(len(values) * params.num_simulations / max(elapsed, 1e-9))
+            if kept is None:  # a refresh without search has no simulations to count
+                self.metrics.simulations_per_s.set(len(values) * params.num_simulations / max(elapsed, 1e-9))

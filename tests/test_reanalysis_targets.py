@@ -86,8 +86,10 @@ def test_replay_sends_the_stored_policies_only_for_a_network_value_refresh(redis
                     kept_policies(reply, targets, 9, 3)
             else:
                 assert kept_policies(reply, targets, 9, 2) is None
-                with pytest.raises(WireError, match="replay sent no stored policies"):
-                    kept_policies(reply, "network-value", 9, 2)
+            other = "search" if sent else "network-value"  # a reanalyser started with another config
+            with pytest.raises(WireError, match=f"replay's config has reanalyze_targets: {targets}, "
+                                                f"this one's {other}"):
+                kept_policies(reply, other, 9, 2)
 
 
 def test_muzero_train_refreshes_values_without_search(tmp_path: Path) -> None:
