@@ -201,8 +201,7 @@ def reanalyse(weights: InferenceWeights, observations: np.ndarray, params: Searc
     if stored_policies is not None:
         if stored_policies.shape[0] != t_len:
             raise ValueError(f"{stored_policies.shape[0]} stored policies for a game of {t_len} moves")
-        values = np.concatenate([bootstrap_values(weights, observations[s:s + REANALYSE_CHUNK])
-                                 for s in range(0, t_len + 1, REANALYSE_CHUNK)])
+        values = bootstrap_values(weights, observations)  # one representation call, no tree
         return stored_policies.astype(np.float32), values[:t_len].astype(np.float32), float(values[t_len])
     policies, values = [], []
     for start in range(0, t_len, REANALYSE_CHUNK):

@@ -315,10 +315,11 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             self.metrics.positions_reanalysed.inc(len(observations) - 1)
             self.metrics.reanalysis_share.set(self.reanalysis.share())
             step = self.buffer.games[game_id].training_step
-            kept = (encode_array(self.buffer.stored_policies(game_id))
+            kept = (self.buffer.stored_policies(game_id)
                     if self.config.reanalyze_targets == "network-value" else None)
         return pb.ReanalysisGame(found=True, game_id=game_id, observations=encode_array(observations),
-                                 training_step=step, enabled=True, policies=kept)
+                                 training_step=step, enabled=True,
+                                 policies=None if kept is None else encode_array(kept))
 
     def UpdateTargets(self, request, context):
         self._check(request, context)
