@@ -67,6 +67,11 @@ class MuZeroConfig:
     lr_decay_steps: int = 1000
     weight_decay: float = 1e-4
     value_loss_weight: float = 1.0
+    # where the value targets' bootstrap v_{t+n} comes from: 0, the values stored with each game
+    # (its search's root values, as old as the weights that played or last reanalysed it); N > 0,
+    # a target network's value of o_{t+n}, computed when the batch is drawn, the target network
+    # being the learner's weights copied every N steps (MuZero Reanalyze, EfficientZero)
+    target_network_interval: int = 0
     # clip the gradient's global L2 norm to this before each step (EfficientZero and LightZero
     # clip; the paper's code did not); 0: no clipping
     max_grad_norm: float = 0.0
@@ -212,6 +217,8 @@ def _validate(c: MuZeroConfig) -> None:
                  "consistency_weight", "priority_alpha", "train_steps_per_env_step",
                  "rate_limit_slack"):
         _check(getattr(c, name) >= 0, name, f"must be 0 or more, got {getattr(c, name)}")
+    _check(c.target_network_interval >= 0, "target_network_interval",
+           f"must be 0 (off) or a number of steps, got {c.target_network_interval}")
     _check(0.0 <= c.weights_average_decay < 1.0, "weights_average_decay",
            f"must be in [0, 1), got {c.weights_average_decay}")
     # below the minimum, sampling would wait for ever for positions the cap keeps evicting

@@ -131,6 +131,12 @@ def initial_inference(w: InferenceWeights, observations: np.ndarray):
     return states, priors, values
 
 
+def bootstrap_values(weights: InferenceWeights, observations: np.ndarray) -> np.ndarray:
+    """The network's values v(o) [N] of observations [N, O]: one representation and prediction
+    call, no search (bootstraps, value-only refreshes, the learner's target network)."""
+    return initial_inference(weights, np.ascontiguousarray(observations, np.float32))[2]
+
+
 @nb.njit(**JIT)
 def recurrent_inference(w: InferenceWeights, states: np.ndarray, actions: np.ndarray):
     """g then f: (next states [B, S], rewards [B], priors [B, A], values [B]).

@@ -12,7 +12,7 @@ import numpy as np
 import torch
 
 from muzero_core.config import MuZeroConfig
-from muzero_core.inference import InferenceWeights, export_weights
+from muzero_core.inference import InferenceWeights, bootstrap_values, export_weights
 from muzero_core.loss import LossWeights, batch_to_tensors, compute_loss
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.replay_buffer import Batch
@@ -66,6 +66,11 @@ class Learner:
         self.weights = LossWeights(config.value_loss_weight, config.reconstruction_weight,
                                    config.consistency_weight)
         self.step = 0  # optimiser steps taken, pretraining included
+        # the target network (target_network_interval > 0): the weights the value targets
+        # bootstrap from, copied from the network every N steps; after a resume it starts again
+        # at the loaded weights (not kept in checkpoints: at most N steps of difference)
+        self._target: InferenceWeights | None = None
+        self._target_step = -1
 
     @property
     def pretraining(self) -> bool:
@@ -89,6 +94,8 @@ class Learner:
         """One update; returns the loss terms and the new priorities of the sampled positions."""
         for group in self.optimizer.param_groups:
             group["lr"] = self.learning_rate
+        if self.config.target_network_interval > 0:
+            batch = self.with_bootstrap(batch)
         out = compute_loss(self.network, batch_to_tensors(batch, self.device), self.weights,
                            self.pretraining)
         if not torch.isfinite(out.total):
@@ -102,6 +109,25 @@ class Learner:
             self._update_average()
         self.step += 1
         return out.terms, out.priorities
+
+    def with_bootstrap(self, batch: Batch) -> Batch:
+        """The batch with whole value targets: its n-step rewards plus discount^h times the
+        target network's value of o_{t+k+h} (see Batch)."""
+        observations, discounts = batch.bootstrap_observations, batch.bootstrap_discounts
+        b, k1 = batch.target_values.shape
+        if observations.shape[:2] != (b, k1) or discounts.shape != (b, k1):
+            raise ValueError(
+                f"target_network_interval={self.config.target_network_interval} needs the batch's "
+                f"bootstrap observations [{b}, {k1}, O] and discounts [{b}, {k1}]; got "
+                f"{list(observations.shape)} and {list(discounts.shape)} (a replay that does not "
+                "leave the bootstrap to the learner: start it with the same config)")
+        interval = self.config.target_network_interval
+        if self._target is None or self.step - self._target_step >= interval:
+            self._target = export_weights(self.network)
+            self._target_step = self.step - self.step % interval
+        values = bootstrap_values(self._target, observations.reshape(b * k1, -1)).reshape(b, k1)
+        return batch._replace(target_values=(batch.target_values + discounts * values)
+                              .astype(np.float32))
 
     @torch.no_grad()
     def _update_average(self) -> None:

@@ -45,7 +45,8 @@ def scale_gradient(x: torch.Tensor, scale: float | torch.Tensor) -> torch.Tensor
     return x * scale + x.detach() * (1 - scale)
 
 
-HOST_ONLY = ("position_ids", "target_steps")  # bookkeeping the loss does not read
+HOST_ONLY = ("position_ids", "target_steps",  # bookkeeping the loss does not read
+             "bootstrap_observations", "bootstrap_discounts")  # the learner's (Learner.with_bootstrap)
 
 
 def batch_to_tensors(batch: Batch, device: torch.device | str = "cpu") -> dict[str, torch.Tensor]:

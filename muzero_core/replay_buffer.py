@@ -45,6 +45,11 @@ class Batch(NamedTuple):
     target_mask: np.ndarray  # [B, K+1]: 1 where reward and value targets are trained: t+k <= T,
     # or anywhere in a terminated game (0 past its end)
     target_steps: np.ndarray  # [B] int64: training step of the weights that made each sample's targets
+    # With a target network (`target_network_interval`), target_values hold only the n-step
+    # rewards and the learner adds bootstrap_discounts * v(bootstrap_observations) itself;
+    # without one both are empty ([B, 0, O] and [B, 0]) and target_values are whole.
+    bootstrap_observations: np.ndarray  # [B, K+1, O]: o_{t+k+h}, h = min(n, T - t - k)
+    bootstrap_discounts: np.ndarray  # [B, K+1]: discount^h, 0 where nothing follows (terminated)
 
 
 def over_window(games: int, positions: int, max_games: int, max_positions: int) -> bool:
@@ -77,7 +82,8 @@ class GameEntry:
 class ReplayBuffer:
     def __init__(self, observation_dim: int, action_count: int, max_games: int, unroll_steps: int,
                  td_steps: int, discount: float, alpha: float, beta: float,
-                 initial_capacity: int = 4096, max_positions: int = 0) -> None:
+                 initial_capacity: int = 4096, max_positions: int = 0,
+                 fresh_bootstrap: bool = False) -> None:
         self.observation_dim = observation_dim
         self.action_count = action_count
         self.max_games = max_games
@@ -87,6 +93,9 @@ class ReplayBuffer:
         self.discount = discount
         self.alpha = alpha
         self.beta = beta
+        # batches leave the bootstrap to the learner's target network (see Batch)
+        self.fresh_bootstrap = fresh_bootstrap
+        self._reward_powers = np.asarray(discount ** np.arange(td_steps), np.float32)
         self.games: OrderedDict[int, GameEntry] = OrderedDict()  # oldest first
         self.next_game_id = 0
         self.base_id = 0  # row id stored at array row 0
@@ -101,7 +110,8 @@ class ReplayBuffer:
     def from_config(cls, config, observation_dim: int, action_count: int) -> ReplayBuffer:
         return cls(observation_dim, action_count, config.replay_buffer_size, config.unroll_steps,
                    config.td_steps, config.discount, config.priority_alpha, config.priority_beta,
-                   max_positions=config.replay_max_positions)
+                   max_positions=config.replay_max_positions,
+                   fresh_bootstrap=config.target_network_interval > 0)
 
     # storage -------------------------------------------------------------------------------
     def _allocate(self, capacity: int) -> None:
@@ -266,10 +276,33 @@ class ReplayBuffer:
         target_policies = np.where(policy_mask[..., None], self.policy[clipped],
                                    np.float32(1.0 / self.action_count))
         target_mask = mask | self.terminated[rows][:, None]
+        if self.fresh_bootstrap:
+            target_values, bootstrap_obs, bootstrap_discounts = self._reward_part(clipped, final, mask)
+        else:
+            bootstrap_obs = np.zeros((len(rows), 0, self.observation_dim), np.float32)
+            bootstrap_discounts = np.zeros((len(rows), 0), np.float32)
         return Batch(observations.astype(np.float32), actions, target_rewards,
                      target_values.astype(np.float32), target_policies.astype(np.float32),
                      mask.astype(np.float32), policy_mask.astype(np.float32), weights,
-                     rows + self.base_id, target_mask.astype(np.float32), self.target_step[rows].copy())
+                     rows + self.base_id, target_mask.astype(np.float32), self.target_step[rows].copy(),
+                     bootstrap_obs, bootstrap_discounts)
+
+    def _reward_part(self, clipped: np.ndarray, final: np.ndarray,
+                     mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The n-step targets without their bootstrap: the discounted rewards of
+        u_{t+k}..u_{t+k+h-1}, the observation o_{t+k+h} to bootstrap from and discount^h (0 past
+        a termination, and where the window is past the end of the game)."""
+        n = self.td_steps
+        horizon = np.minimum(n, final - clipped)  # [B, K+1]: rewards left before the cut
+        steps = np.arange(n)
+        reward_rows = np.minimum(clipped[..., None] + steps, final[..., None])  # [B, K+1, n]
+        taken = steps < horizon[..., None]
+        rewards = (self.reward[reward_rows] * taken) @ self._reward_powers
+        boot_rows = clipped + horizon
+        ends_terminated = (boot_rows == final) & self.terminated[clipped]
+        discounts = np.where(ends_terminated | ~mask, 0.0,
+                             self.discount ** horizon.astype(np.float64)).astype(np.float32)
+        return (rewards * mask).astype(np.float32), self.obs[boot_rows], discounts
 
     def update_priorities(self, position_ids: np.ndarray, raw_priorities: np.ndarray) -> None:
         """Set |error| priorities for rows still stored; evicted rows are skipped."""

@@ -12,7 +12,7 @@ import numpy as np
 from muzero_core.action_repeat import ActionRepeat
 from muzero_core.config import MuZeroConfig
 from muzero_core.game import GameRecord
-from muzero_core.inference import InferenceWeights, initial_inference
+from muzero_core.inference import InferenceWeights, bootstrap_values
 from muzero_core.search import SearchParams, choose_actions, params_from_config, search
 
 REANALYSE_CHUNK = 512  # positions per batched search when reanalysing a long game
@@ -54,10 +54,6 @@ class _GameInProgress:
     rewards: list[float] = field(default_factory=list)
     policies: list[np.ndarray] = field(default_factory=list)
     root_values: list[float] = field(default_factory=list)
-
-
-def bootstrap_values(weights: InferenceWeights, observations: np.ndarray) -> np.ndarray:
-    return initial_inference(weights, np.ascontiguousarray(observations, np.float32))[2]
 
 
 class SelfPlay:

@@ -94,7 +94,8 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         c = self.config  # the store decides eviction; the index follows it
         return ReplayBuffer(self.obs_dim, self.action_count, max_games=1 << 62,
                             unroll_steps=c.unroll_steps, td_steps=c.td_steps, discount=c.discount,
-                            alpha=c.priority_alpha, beta=c.priority_beta)
+                            alpha=c.priority_alpha, beta=c.priority_beta,
+                            fresh_bootstrap=c.target_network_interval > 0)
 
     def rebuild(self) -> None:
         """Load the index from Redis: at start, and after a write whose outcome is unknown."""

@@ -15,11 +15,11 @@ from test_train_cli import TINY
 
 from muzero_core.config import ConfigError, load_config
 from muzero_core.game import GameRecord, n_step_targets
-from muzero_core.inference import export_weights
+from muzero_core.inference import bootstrap_values, export_weights
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.replay_buffer import ReplayBuffer
 from muzero_core.search import params_from_config
-from muzero_core.self_play import bootstrap_values, reanalyse
+from muzero_core.self_play import reanalyse
 from services.reanalyze import kept_policies
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import WireError

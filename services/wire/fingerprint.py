@@ -5,8 +5,12 @@ from __future__ import annotations
 from muzero_core.config import MuZeroConfig
 from services.wire import muzero_pb2 as pb
 
+# what the stored games depend on: a Redis prefix keeps the first run's and refuses others
 FIELDS = ("env_id", "observation_shape", "action_count", "state_dim", "hidden",
           "reward_support_size", "value_support_size", "unroll_steps", "td_steps", "discount")
+# what peers must also agree on to exchange batches (not the stored games: a run may restart
+# with or without a target network on the same games)
+PEER_FIELDS = (*FIELDS, "bootstrap_from_target_network")
 
 
 def make_fingerprint(config: MuZeroConfig, observation_dim: int, action_count: int) -> pb.ConfigFingerprint:
@@ -17,7 +21,8 @@ def make_fingerprint(config: MuZeroConfig, observation_dim: int, action_count: i
         env_id=env, observation_shape=[observation_dim], action_count=action_count,
         state_dim=config.state_dim, hidden=list(config.hidden),
         reward_support_size=config.reward_support_size, value_support_size=config.value_support_size,
-        unroll_steps=config.unroll_steps, td_steps=config.td_steps, discount=config.discount)
+        unroll_steps=config.unroll_steps, td_steps=config.td_steps, discount=config.discount,
+        bootstrap_from_target_network=config.target_network_interval > 0)
 
 
 def _value(fp: pb.ConfigFingerprint, name: str) -> object:
@@ -30,4 +35,4 @@ def differences(local: pb.ConfigFingerprint, remote: pb.ConfigFingerprint) -> li
     if remote.ByteSize() == 0:
         return ["no config fingerprint in the request"]
     return [f"{name}: here {_value(local, name)!r}, peer {_value(remote, name)!r}"
-            for name in FIELDS if _value(local, name) != _value(remote, name)]
+            for name in PEER_FIELDS if _value(local, name) != _value(remote, name)]

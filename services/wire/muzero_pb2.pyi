@@ -25,7 +25,7 @@ class NamedTensor(_message.Message):
     def __init__(self, name: _Optional[str] = ..., tensor: _Optional[_Union[Tensor, _Mapping]] = ...) -> None: ...
 
 class ConfigFingerprint(_message.Message):
-    __slots__ = ("env_id", "observation_shape", "action_count", "state_dim", "hidden", "reward_support_size", "value_support_size", "unroll_steps", "td_steps", "discount")
+    __slots__ = ("env_id", "observation_shape", "action_count", "state_dim", "hidden", "reward_support_size", "value_support_size", "unroll_steps", "td_steps", "discount", "bootstrap_from_target_network")
     ENV_ID_FIELD_NUMBER: _ClassVar[int]
     OBSERVATION_SHAPE_FIELD_NUMBER: _ClassVar[int]
     ACTION_COUNT_FIELD_NUMBER: _ClassVar[int]
@@ -36,6 +36,7 @@ class ConfigFingerprint(_message.Message):
     UNROLL_STEPS_FIELD_NUMBER: _ClassVar[int]
     TD_STEPS_FIELD_NUMBER: _ClassVar[int]
     DISCOUNT_FIELD_NUMBER: _ClassVar[int]
+    BOOTSTRAP_FROM_TARGET_NETWORK_FIELD_NUMBER: _ClassVar[int]
     env_id: str
     observation_shape: _containers.RepeatedScalarFieldContainer[int]
     action_count: int
@@ -46,7 +47,8 @@ class ConfigFingerprint(_message.Message):
     unroll_steps: int
     td_steps: int
     discount: float
-    def __init__(self, env_id: _Optional[str] = ..., observation_shape: _Optional[_Iterable[int]] = ..., action_count: _Optional[int] = ..., state_dim: _Optional[int] = ..., hidden: _Optional[_Iterable[int]] = ..., reward_support_size: _Optional[int] = ..., value_support_size: _Optional[int] = ..., unroll_steps: _Optional[int] = ..., td_steps: _Optional[int] = ..., discount: _Optional[float] = ...) -> None: ...
+    bootstrap_from_target_network: bool
+    def __init__(self, env_id: _Optional[str] = ..., observation_shape: _Optional[_Iterable[int]] = ..., action_count: _Optional[int] = ..., state_dim: _Optional[int] = ..., hidden: _Optional[_Iterable[int]] = ..., reward_support_size: _Optional[int] = ..., value_support_size: _Optional[int] = ..., unroll_steps: _Optional[int] = ..., td_steps: _Optional[int] = ..., discount: _Optional[float] = ..., bootstrap_from_target_network: _Optional[bool] = ...) -> None: ...
 
 class Game(_message.Message):
     __slots__ = ("game_key", "observations", "actions", "rewards", "policies", "root_values", "terminated", "bootstrap_value", "weights_version", "training_step", "actor_id")
@@ -101,7 +103,7 @@ class SampleBatchRequest(_message.Message):
     def __init__(self, fingerprint: _Optional[_Union[ConfigFingerprint, _Mapping]] = ..., batch_size: _Optional[int] = ..., max_wait_s: _Optional[float] = ...) -> None: ...
 
 class Batch(_message.Message):
-    __slots__ = ("observations", "actions", "target_rewards", "target_values", "target_policies", "mask", "policy_mask", "weights", "position_ids", "target_mask", "target_steps")
+    __slots__ = ("observations", "actions", "target_rewards", "target_values", "target_policies", "mask", "policy_mask", "weights", "position_ids", "target_mask", "target_steps", "bootstrap_observations", "bootstrap_discounts")
     OBSERVATIONS_FIELD_NUMBER: _ClassVar[int]
     ACTIONS_FIELD_NUMBER: _ClassVar[int]
     TARGET_REWARDS_FIELD_NUMBER: _ClassVar[int]
@@ -113,6 +115,8 @@ class Batch(_message.Message):
     POSITION_IDS_FIELD_NUMBER: _ClassVar[int]
     TARGET_MASK_FIELD_NUMBER: _ClassVar[int]
     TARGET_STEPS_FIELD_NUMBER: _ClassVar[int]
+    BOOTSTRAP_OBSERVATIONS_FIELD_NUMBER: _ClassVar[int]
+    BOOTSTRAP_DISCOUNTS_FIELD_NUMBER: _ClassVar[int]
     observations: Tensor
     actions: Tensor
     target_rewards: Tensor
@@ -124,7 +128,9 @@ class Batch(_message.Message):
     position_ids: Tensor
     target_mask: Tensor
     target_steps: Tensor
-    def __init__(self, observations: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., target_rewards: _Optional[_Union[Tensor, _Mapping]] = ..., target_values: _Optional[_Union[Tensor, _Mapping]] = ..., target_policies: _Optional[_Union[Tensor, _Mapping]] = ..., mask: _Optional[_Union[Tensor, _Mapping]] = ..., policy_mask: _Optional[_Union[Tensor, _Mapping]] = ..., weights: _Optional[_Union[Tensor, _Mapping]] = ..., position_ids: _Optional[_Union[Tensor, _Mapping]] = ..., target_mask: _Optional[_Union[Tensor, _Mapping]] = ..., target_steps: _Optional[_Union[Tensor, _Mapping]] = ...) -> None: ...
+    bootstrap_observations: Tensor
+    bootstrap_discounts: Tensor
+    def __init__(self, observations: _Optional[_Union[Tensor, _Mapping]] = ..., actions: _Optional[_Union[Tensor, _Mapping]] = ..., target_rewards: _Optional[_Union[Tensor, _Mapping]] = ..., target_values: _Optional[_Union[Tensor, _Mapping]] = ..., target_policies: _Optional[_Union[Tensor, _Mapping]] = ..., mask: _Optional[_Union[Tensor, _Mapping]] = ..., policy_mask: _Optional[_Union[Tensor, _Mapping]] = ..., weights: _Optional[_Union[Tensor, _Mapping]] = ..., position_ids: _Optional[_Union[Tensor, _Mapping]] = ..., target_mask: _Optional[_Union[Tensor, _Mapping]] = ..., target_steps: _Optional[_Union[Tensor, _Mapping]] = ..., bootstrap_observations: _Optional[_Union[Tensor, _Mapping]] = ..., bootstrap_discounts: _Optional[_Union[Tensor, _Mapping]] = ...) -> None: ...
 
 class SampleBatchResponse(_message.Message):
     __slots__ = ("ready", "reason", "batch", "priority_total", "positions", "sampled_priorities")
