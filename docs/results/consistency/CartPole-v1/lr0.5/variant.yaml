@@ -9,6 +9,7 @@ seeds:
 - 2
 - 3
 - 4
+protocol: greedy
 seeds_planned:
 - 0
 - 1
@@ -21,22 +22,27 @@ overrides:
   consistency_weight: 0.5
 runs:
 - seed: 0
-  run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr0.5/seed0
-  wall_s: 193.91
-  env_steps: 779680
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/consistency/CartPole-v1/lr0.5/seed0
+  wall_s: 567.37
+  env_steps: 756640
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 1
-  run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr0.5/seed1
-  wall_s: 147.53
-  env_steps: 893376
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/consistency/CartPole-v1/lr0.5/seed1
+  wall_s: 297.7
+  env_steps: 726016
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 2
-  run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr0.5/seed2
-  wall_s: 121.12
-  env_steps: 822944
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/consistency/CartPole-v1/lr0.5/seed2
+  wall_s: 243.79
+  env_steps: 743008
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 3
-  run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr0.5/seed3
-  wall_s: 124.44
-  env_steps: 783488
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/consistency/CartPole-v1/lr0.5/seed3
+  wall_s: 633.4
+  env_steps: 758272
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21
 - seed: 4
-  run_dir: docs/results/experiments/paper-cartpole/runs/consistency/CartPole-v1/lr0.5/seed4
-  wall_s: 96.65
-  env_steps: 646624
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/consistency/CartPole-v1/lr0.5/seed4
+  wall_s: 619.14
+  env_steps: 759232
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21

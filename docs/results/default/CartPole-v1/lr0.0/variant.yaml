@@ -9,6 +9,7 @@ seeds:
 - 2
 - 3
 - 4
+protocol: greedy
 seeds_planned:
 - 0
 - 1
@@ -20,22 +21,27 @@ pretrain_steps: 0
 overrides: {}
 runs:
 - seed: 0
-  run_dir: docs/results/experiments/paper-cartpole/runs/default/CartPole-v1/lr0.0/seed0
-  wall_s: 253.45
-  env_steps: 745760
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/default/CartPole-v1/lr0.0/seed0
+  wall_s: 639.73
+  env_steps: 675552
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 1
-  run_dir: docs/results/experiments/paper-cartpole/runs/default/CartPole-v1/lr0.0/seed1
-  wall_s: 129.2
-  env_steps: 792608
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/default/CartPole-v1/lr0.0/seed1
+  wall_s: 427.03
+  env_steps: 727360
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 2
-  run_dir: docs/results/experiments/paper-cartpole/runs/default/CartPole-v1/lr0.0/seed2
-  wall_s: 119.99
-  env_steps: 760192
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/default/CartPole-v1/lr0.0/seed2
+  wall_s: 416.06
+  env_steps: 684160
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 3
-  run_dir: docs/results/experiments/paper-cartpole/runs/default/CartPole-v1/lr0.0/seed3
-  wall_s: 119.88
-  env_steps: 746912
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/default/CartPole-v1/lr0.0/seed3
+  wall_s: 291.12
+  env_steps: 691872
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21
 - seed: 4
-  run_dir: docs/results/experiments/paper-cartpole/runs/default/CartPole-v1/lr0.0/seed4
-  wall_s: 94.15
-  env_steps: 656064
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/default/CartPole-v1/lr0.0/seed4
+  wall_s: 516.61
+  env_steps: 683872
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21

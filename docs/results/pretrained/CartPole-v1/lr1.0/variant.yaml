@@ -9,6 +9,7 @@ seeds:
 - 2
 - 3
 - 4
+protocol: greedy
 seeds_planned:
 - 0
 - 1
@@ -23,22 +24,27 @@ overrides:
   pretrain_steps: 5000
 runs:
 - seed: 0
-  run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed0
-  wall_s: 200.26
-  env_steps: 1185216
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/pretrained/CartPole-v1/lr1.0/seed0
+  wall_s: 660.58
+  env_steps: 1037152
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 1
-  run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed1
-  wall_s: 172.64
-  env_steps: 1114048
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/pretrained/CartPole-v1/lr1.0/seed1
+  wall_s: 358.83
+  env_steps: 1006048
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 2
-  run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed2
-  wall_s: 186.9
-  env_steps: 1151424
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/pretrained/CartPole-v1/lr1.0/seed2
+  wall_s: 504.25
+  env_steps: 1023168
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21
 - seed: 3
-  run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed3
-  wall_s: 141.02
-  env_steps: 1015648
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/pretrained/CartPole-v1/lr1.0/seed3
+  wall_s: 809.26
+  env_steps: 1027840
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21
 - seed: 4
-  run_dir: docs/results/experiments/paper-cartpole/runs/pretrained/CartPole-v1/lr1.0/seed4
-  wall_s: 139.59
-  env_steps: 983904
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/pretrained/CartPole-v1/lr1.0/seed4
+  wall_s: 375.5
+  env_steps: 1082048
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21

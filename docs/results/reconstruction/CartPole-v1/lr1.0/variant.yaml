@@ -9,6 +9,7 @@ seeds:
 - 2
 - 3
 - 4
+protocol: greedy
 seeds_planned:
 - 0
 - 1
@@ -21,22 +22,27 @@ overrides:
   reconstruction_weight: 1.0
 runs:
 - seed: 0
-  run_dir: docs/results/experiments/paper-cartpole/runs/reconstruction/CartPole-v1/lr1.0/seed0
-  wall_s: 295.97
-  env_steps: 752384
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/reconstruction/CartPole-v1/lr1.0/seed0
+  wall_s: 564.44
+  env_steps: 776416
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 1
-  run_dir: docs/results/experiments/paper-cartpole/runs/reconstruction/CartPole-v1/lr1.0/seed1
-  wall_s: 143.97
-  env_steps: 884384
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/reconstruction/CartPole-v1/lr1.0/seed1
+  wall_s: 496.78
+  env_steps: 758944
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 2
-  run_dir: docs/results/experiments/paper-cartpole/runs/reconstruction/CartPole-v1/lr1.0/seed2
-  wall_s: 122.83
-  env_steps: 804928
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/reconstruction/CartPole-v1/lr1.0/seed2
+  wall_s: 441.26
+  env_steps: 791616
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
 - seed: 3
-  run_dir: docs/results/experiments/paper-cartpole/runs/reconstruction/CartPole-v1/lr1.0/seed3
-  wall_s: 124.5
-  env_steps: 819008
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/reconstruction/CartPole-v1/lr1.0/seed3
+  wall_s: 609.51
+  env_steps: 773504
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21
 - seed: 4
-  run_dir: docs/results/experiments/paper-cartpole/runs/reconstruction/CartPole-v1/lr1.0/seed4
-  wall_s: 99.64
-  env_steps: 750208
+  run_dir: docs/results/experiments/paper-cartpole-fixed/runs/reconstruction/CartPole-v1/lr1.0/seed4
+  wall_s: 592.2
+  env_steps: 761728
+  commit: 0164aa0683d21ef5ec35bf80b5ff92412f19ee21

@@ -7,6 +7,7 @@ seeds:
 - 0
 - 1
 - 2
+protocol: greedy
 seeds_planned:
 - 0
 - 1
@@ -17,14 +18,17 @@ overrides:
   reconstruction_weight: 1.0
 runs:
 - seed: 0
-  run_dir: docs/results/experiments/paper-lunarlander/runs/reconstruction/LunarLander-v3/lr1.0/seed0
-  wall_s: 339.76
-  env_steps: 1074016
+  run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/reconstruction/LunarLander-v3/lr1.0/seed0
+  wall_s: 627.76
+  env_steps: 905824
+  commit: 270d267163896965b9efc2d534ef5a3f986d9a99
 - seed: 1
-  run_dir: docs/results/experiments/paper-lunarlander/runs/reconstruction/LunarLander-v3/lr1.0/seed1
-  wall_s: 396.32
-  env_steps: 1203200
+  run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/reconstruction/LunarLander-v3/lr1.0/seed1
+  wall_s: 597.81
+  env_steps: 906752
+  commit: 270d267163896965b9efc2d534ef5a3f986d9a99
 - seed: 2
-  run_dir: docs/results/experiments/paper-lunarlander/runs/reconstruction/LunarLander-v3/lr1.0/seed2
-  wall_s: 384.58
-  env_steps: 1140928
+  run_dir: docs/results/experiments/paper-lunarlander-fixed/runs/reconstruction/LunarLander-v3/lr1.0/seed2
+  wall_s: 1953.91
+  env_steps: 1168320
+  commit: 6bef204af8924e9477746bb1921289f3b21df68e
