@@ -140,7 +140,59 @@ def _markdown(groups: dict[str, list[dict]], runs: list[RunDiagnostics]) -> str:
             recon = f"{_fmt(r['reconstruction_mse'], 4)} ({_fmt(r['reconstruction_mse_representation'], 4)})"
             lines.append(f"| {k} | {int(r['count'])} | {_fmt(r['consistency_l2'])} | "
                          f"{_fmt(r['state_spread_l2'])} | {_fmt(r['reward_mae'])} | {value} | {recon} |")
+    lines += _comparison_lines(comparisons(runs))
     return "\n".join(lines) + "\n"
+
+
+def comparisons(runs: list[RunDiagnostics]) -> list[dict]:
+    """Each label against the first, run by run: consistency at k = K and at the last k, the value
+    error at k = 0, and its growth from K to the last k; two-sided exact permutation tests of the
+    runs' values, Holm's correction over all of them (the runs are the unit, as seeds are in the
+    report). Empty with one label, or where a label has a single run."""
+    from muzero_cli.statistics import holm, permutation_p_value
+
+    def at(run: RunDiagnostics, k: int, name: str) -> float:
+        return next(float(r[name]) for r in run.rows if int(r["k"]) == k)
+
+    labels = list(dict.fromkeys(r.label for r in runs))
+    if len(labels) < 2:
+        return []
+    unroll = runs[0].config.unroll_steps
+    last = min(max(int(r["k"]) for r in run.rows) for run in runs)
+    metrics = {f"consistency, k = {unroll}": lambda r: at(r, unroll, "consistency_l2"),
+               f"consistency, k = {last}": lambda r: at(r, last, "consistency_l2"),
+               "value error, k = 0": lambda r: at(r, 0, "value_mae"),
+               f"value error growth, k = {unroll} to {last}":
+                   lambda r: at(r, last, "value_mae") - at(r, unroll, "value_mae")}
+    base = [r for r in runs if r.label == labels[0]]
+    found = []
+    for label in labels[1:]:
+        other = [r for r in runs if r.label == label]
+        if len(base) < 2 or len(other) < 2:
+            continue
+        for metric, value in metrics.items():
+            a, b = [value(r) for r in base], [value(r) for r in other]
+            found.append({"label": label, "base": labels[0], "metric": metric,
+                          "runs": f"{len(b)} vs {len(a)}", "value": sum(b) / len(b),
+                          "base_value": sum(a) / len(a),
+                          "p": permutation_p_value(a, b, two_sided=True)})
+    for row, adjusted in zip(found, holm([row["p"] for row in found])):
+        row["p_holm"] = adjusted
+    return found
+
+
+def _comparison_lines(found: list[dict]) -> list[str]:
+    if not found:
+        return []
+    lines = ["", "## Comparisons", "",
+             f"Run by run, each label against {found[0]['base']}: the mean over runs; p: two-sided exact "
+             "permutation test of the runs' values; Holm: corrected over the "
+             f"{len(found)} tests of this table.", "",
+             "| label | metric | runs | label's mean | base's mean | p | p (Holm) |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
+    lines += [f"| {r['label']} | {r['metric']} | {r['runs']} | {_fmt(r['value'])} | "
+              f"{_fmt(r['base_value'])} | {_fmt(r['p'])} | {_fmt(r['p_holm'])} |" for r in found]
+    return lines
 
 
 def _plot(out: Path, groups: dict[str, list[dict]], runs: list[RunDiagnostics]) -> list[Path]:

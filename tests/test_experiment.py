@@ -282,6 +282,16 @@ def test_diagnose_a_tiny_run(grid: tuple[Path, Path, dict], tmp_path: Path) -> N
     grouped = rows(tmp_path / "cmp" / "diagnostics.csv")
     assert {(r["label"], r["runs"]) for r in grouped} == {("MuZero", "2"), ("l^g + l^c", "2")}
     assert all(float(r["consistency_l2"]) == 0.0 for r in grouped if r["k"] == "0")
+    # the comparisons, run by run: recomputed here from per_run.csv (two runs each: the smallest
+    # two-sided p is 2/6, and Holm over the 4 tests)
+    per_run = rows(tmp_path / "cmp" / "per_run.csv")
+    def consistency_at_k(label: str) -> list[float]:
+        return [float(r["consistency_l2"]) for r in per_run if r["label"] == label and r["k"] == "3"]
+    p = permutation_p_value(consistency_at_k("MuZero"), consistency_at_k("l^g + l^c"), two_sided=True)
+    text = (tmp_path / "cmp" / "diagnostics.md").read_text()
+    assert "## Comparisons" in text and "corrected over the 4 tests" in text
+    line = next(x for x in text.splitlines() if x.startswith("| l^g + l^c | consistency, k = 3 |"))
+    assert line.split(" | ")[5] == f"{p:.3f}" and p >= 1 / 3
 
 
 def test_diagnose_reuses_the_rows_of_a_run_whose_checkpoints_are_gone(
