@@ -40,8 +40,10 @@ def export_weights(network: MuZeroNetwork) -> InferenceWeights:
     for name, linears in network.layers().items():
         parts[f"{name}_w"] = tuple(
             np.ascontiguousarray(m.weight.detach().cpu().numpy().T, dtype=np.float32) for m in linears)
+        # np.array copies: a CPU tensor's .numpy() shares its memory, so without the copy the
+        # biases (contiguous already, unlike the transposed weights) would follow the training
         parts[f"{name}_b"] = tuple(
-            np.ascontiguousarray(m.bias.detach().cpu().numpy(), dtype=np.float32) for m in linears)
+            np.array(m.bias.detach().cpu().numpy(), dtype=np.float32, copy=True) for m in linears)
     return InferenceWeights(**parts, reward_support_size=network.shape.reward_support_size,
                             value_support_size=network.shape.value_support_size)
 

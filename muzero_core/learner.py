@@ -12,10 +12,11 @@ import numpy as np
 import torch
 
 from muzero_core.config import MuZeroConfig
-from muzero_core.inference import InferenceWeights, bootstrap_values, export_weights
+from muzero_core.inference import InferenceWeights, export_weights
 from muzero_core.loss import LossWeights, batch_to_tensors, compute_loss
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.replay_buffer import Batch
+from muzero_core.support import support_to_scalar
 
 
 def resolve_device(name: str) -> torch.device:
@@ -69,7 +70,7 @@ class Learner:
         # the target network (target_network_interval > 0): the weights the value targets
         # bootstrap from, copied from the network every N steps; after a resume it starts again
         # at the loaded weights (not kept in checkpoints: at most N steps of difference)
-        self._target: InferenceWeights | None = None
+        self._target: MuZeroNetwork | None = None
         self._target_step = -1
 
     @property
@@ -122,10 +123,19 @@ class Learner:
                 f"{list(observations.shape)} and {list(discounts.shape)} (a replay that does not "
                 "leave the bootstrap to the learner: start it with the same config)")
         interval = self.config.target_network_interval
-        if self._target is None or self.step - self._target_step >= interval:
-            self._target = export_weights(self.network)
+        if self._target is None:
+            self._target = copy.deepcopy(self.network).requires_grad_(False)
             self._target_step = self.step - self.step % interval
-        values = bootstrap_values(self._target, observations.reshape(b * k1, -1)).reshape(b, k1)
+        elif self.step - self._target_step >= interval:
+            self._target.load_state_dict(self.network.state_dict())
+            self._target_step = self.step - self.step % interval
+        # in torch on the learner's device: one batched call (the compiled search path is ~10x
+        # slower for a few thousand observations at once)
+        with torch.no_grad():
+            obs = torch.from_numpy(np.ascontiguousarray(observations.reshape(b * k1, -1))).to(self.device)
+            logits = self._target.value(self._target.represent(obs))
+            values = support_to_scalar(logits, self.network.shape.value_support_size)
+        values = values.cpu().numpy().reshape(b, k1)
         return batch._replace(target_values=(batch.target_values + discounts * values)
                               .astype(np.float32))
 

@@ -84,3 +84,19 @@ def test_compiled_inference_matches_torch_at_trained_magnitudes(seed: int) -> No
     for name, got in (("values", values), ("next_values", next_values), ("rewards", rewards)):
         error = np.abs(got - expected[name]) / (1 + np.abs(expected[name]))
         assert error.max() < 2e-5, (name, float(error.max()))
+
+
+def test_exported_weights_are_a_copy_that_training_does_not_move() -> None:
+    """Actors search with exported weights while the learner trains on: every array, the biases
+    as well as the (transposed) matrices, must keep the values of the moment of export."""
+    torch.manual_seed(0)
+    network = MuZeroNetwork(NetworkShape(4, 2, 8, (16,), 5, 5))
+    weights = export_weights(network)
+    before = [a.copy() for a in weights if isinstance(a, tuple) for a in a]
+    with torch.no_grad():
+        for p in network.parameters():
+            p.add_(1.0)
+    after = [a for a in weights if isinstance(a, tuple) for a in a]
+    assert len(after) == len(before) > 0
+    for old, new in zip(before, after):
+        np.testing.assert_array_equal(old, new)

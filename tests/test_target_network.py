@@ -98,7 +98,8 @@ def test_the_learner_bootstraps_from_weights_copied_every_interval_steps() -> No
             snapshots.append(export_weights(learner.network))
         target = bootstrap_values(snapshots[-1], batch.bootstrap_observations.reshape(-1, 4))
         expected = batch.target_values + batch.bootstrap_discounts * target.reshape(16, UNROLL + 1)
-        np.testing.assert_allclose(learner.with_bootstrap(batch).target_values, expected, rtol=1e-5)
+        np.testing.assert_allclose(learner.with_bootstrap(batch).target_values, expected, rtol=1e-4,
+                                   atol=1e-4)
         if step % 3 == 1:  # not the network being trained: it moved since the copy
             now = bootstrap_values(export_weights(learner.network),
                                    batch.bootstrap_observations.reshape(-1, 4))
