@@ -40,6 +40,9 @@ def _train(args: argparse.Namespace) -> int:
             overrides.append(f"seed={args.seed}")
         config = load_config(args.config, overrides)
         out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-seed{config.seed}"
+        if (out / "config.yaml").is_file():  # a fresh start would overwrite that run's curves
+            raise ConfigError(f"{out} holds a run already (config.yaml): continue it with --resume {out}, "
+                              "or give another --out")
         trainer = EmbeddedTrainer(config, out, show_progress=not args.quiet)
     with stop_signals_interrupt():  # the trainer checkpoints on KeyboardInterrupt
         summary = trainer.run()

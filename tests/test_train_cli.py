@@ -52,6 +52,12 @@ def test_short_run_writes_every_file_and_resumes(tmp_path: Path) -> None:
     assert (out / "checkpoints" / "step_30.pt").exists()
     assert yaml.safe_load((out / "config.yaml").read_text())["training_steps"] == 30
 
+    # a fresh start into that folder would overwrite the run: refused, naming --resume
+    before = (out / "eval.csv").read_text()
+    again = muzero("train", "cartpole", "--steps", "20", "--out", str(out), "--quiet", *TINY)
+    assert again.returncode != 0 and f"--resume {out}" in again.stderr
+    assert (out / "eval.csv").read_text() == before
+
 
 def test_pretraining_steps_are_not_on_the_reward_axis(tmp_path: Path) -> None:
     out = tmp_path / "pre"
