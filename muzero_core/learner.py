@@ -129,8 +129,8 @@ class Learner:
         elif self.step - self._target_step >= interval:
             self._target.load_state_dict(self.network.state_dict())
             self._target_step = self.step - self.step % interval
-        # in torch on the learner's device: one batched call (the compiled search path is ~10x
-        # slower for a few thousand observations at once)
+        # in torch on the learner's device: one batched call (the compiled search path took 11 ms
+        # against 4 for 2,816 observations on the CPU: it is written for small search batches)
         with torch.no_grad():
             obs = torch.from_numpy(np.ascontiguousarray(observations.reshape(b * k1, -1))).to(self.device)
             logits = self._target.value(self._target.represent(obs))
