@@ -95,7 +95,6 @@ class ReplayBuffer:
         self.beta = beta
         # batches leave the bootstrap to the learner's target network (see Batch)
         self.fresh_bootstrap = fresh_bootstrap
-        self._reward_powers = np.asarray(discount ** np.arange(td_steps), np.float32)
         self.games: OrderedDict[int, GameEntry] = OrderedDict()  # oldest first
         self.next_game_id = 0
         self.base_id = 0  # row id stored at array row 0
@@ -289,20 +288,20 @@ class ReplayBuffer:
 
     def _reward_part(self, clipped: np.ndarray, final: np.ndarray,
                      mask: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The n-step targets without their bootstrap: the discounted rewards of
-        u_{t+k}..u_{t+k+h-1}, the observation o_{t+k+h} to bootstrap from and discount^h (0 past
-        a termination, and where the window is past the end of the game)."""
-        n = self.td_steps
-        horizon = np.minimum(n, final - clipped)  # [B, K+1]: rewards left before the cut
-        steps = np.arange(n)
-        reward_rows = np.minimum(clipped[..., None] + steps, final[..., None])  # [B, K+1, n]
-        taken = steps < horizon[..., None]
-        rewards = (self.reward[reward_rows] * taken) @ self._reward_powers
+        """The n-step targets without their bootstrap: the stored target z_{t+k} less
+        discount^h times the stored value it bootstrapped from (the discounted rewards of
+        u_{t+k}..u_{t+k+h-1}, summed once when the game was added or refreshed), the observation
+        o_{t+k+h} to bootstrap from instead, and discount^h (0 past a termination, and where the
+        window is past the end of the game)."""
+        horizon = np.minimum(self.td_steps, final - clipped)  # [B, K+1]: rewards left before the cut
         boot_rows = clipped + horizon
         ends_terminated = (boot_rows == final) & self.terminated[clipped]
-        discounts = np.where(ends_terminated | ~mask, 0.0,
-                             self.discount ** horizon.astype(np.float64)).astype(np.float32)
-        return (rewards * mask).astype(np.float32), self.obs[boot_rows], discounts
+        powers = self.discount ** horizon.astype(np.float64)
+        discounts = np.where(ends_terminated | ~mask, 0.0, powers)
+        # the row the targets kernel bootstrapped from holds that value (o_T's: the game's own)
+        rewards = self.value_target[clipped] - powers * self.root_value[boot_rows]
+        return ((rewards * mask).astype(np.float32), self.obs[boot_rows],
+                discounts.astype(np.float32))
 
     def update_priorities(self, position_ids: np.ndarray, raw_priorities: np.ndarray) -> None:
         """Set |error| priorities for rows still stored; evicted rows are skipped."""
