@@ -5,6 +5,11 @@ one. Prints a markdown table and one JSON object.
     .venv/bin/python bench/compare_grids.py \\
         --pair docs/results/experiments/paper-lunarlander docs/results/experiments/paper-lunarlander-fixed \\
         --pair BEFORE2 AFTER2 [--window 500]
+    .venv/bin/python bench/compare_grids.py --ablation docs/results/lunarlander-solved/ablation.yaml
+
+With --ablation, the runs are named in a YAML file instead of grids (screens made by `muzero
+train`): rows of a setting and its run folder per seed, each row compared with the row it
+changes (`against`) on the seeds both have; the table is one line per row.
 
 Per variant and metric: mean ± std over seeds (std with ddof=1), the difference of means,
 Cohen's d, a two-sided exact permutation test of the seed values, and Holm's correction over
@@ -20,8 +25,10 @@ import csv
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+import yaml
 
 from muzero_cli.experiments.layout import read_curve
 from muzero_cli.statistics import cohens_d, holm, permutation_p_value, smallest_p_value
@@ -60,6 +67,68 @@ def summary(values: list[float]) -> str:
     return f"{np.mean(finite):.1f} ± {std:.1f}"
 
 
+def read_ablation(path: Path) -> tuple[int, list[dict[str, Any]]]:
+    """The ablation file: `window` (training steps of the final window) and `rows`, each with
+    `name`, `change`, `runs` (seed -> run folder, relative to the file) and optionally `against`
+    (an earlier row's name). Anything else is refused, naming it."""
+    spec = yaml.safe_load(path.read_text())
+    unknown = set(spec) - {"window", "rows"}
+    if unknown:
+        raise SystemExit(f"{path}: unknown keys {sorted(unknown)} (allowed: window, rows)")
+    names: set[str] = set()
+    rows = []
+    for row in spec["rows"]:
+        extra = set(row) - {"name", "change", "runs", "against"}
+        if extra:
+            raise SystemExit(f"{path}: row {row.get('name')!r} has unknown keys {sorted(extra)}")
+        if row.get("against") is not None and row["against"] not in names:
+            raise SystemExit(f"{path}: row {row['name']!r} is against {row['against']!r}, "
+                             "which is not an earlier row")
+        runs = {int(seed): path.parent / folder for seed, folder in row["runs"].items()}
+        missing = [str(run) for run in runs.values() if not (run / "eval.csv").exists()]
+        if missing:
+            raise SystemExit(f"{path}: row {row['name']!r}: no eval.csv in {missing}")
+        names.add(row["name"])
+        rows.append({**row, "runs": runs})
+    return int(spec["window"]), rows
+
+
+def ablation(path: Path) -> None:
+    window, spec = read_ablation(path)
+    finals = {row["name"]: {seed: run_values(run, window)["final"] for seed, run in row["runs"].items()}
+              for row in spec}
+    rows = []
+    for row in spec:
+        mine = finals[row["name"]]
+        out: dict[str, Any] = {"name": row["name"], "change": row["change"], "against": row.get("against"),
+                               "final": mine, "difference": float("nan"), "p": float("nan")}
+        if row.get("against"):
+            base = finals[row["against"]]
+            seeds = sorted(set(mine) & set(base))
+            x, y = [base[s] for s in seeds], [mine[s] for s in seeds]
+            out.update(paired_seeds=seeds, paired_differences=[b - a for a, b in zip(x, y)],
+                       difference=float(np.mean(y) - np.mean(x)),
+                       p=permutation_p_value(x, y, two_sided=True) if len(seeds) > 1 else float("nan"),
+                       smallest_possible_p=smallest_p_value(len(x), len(y)))
+        rows.append(out)
+    for row, adjusted in zip(rows, holm([r["p"] for r in rows])):
+        row["p_holm"] = adjusted
+    print(f"| setting | change | final {window} steps per seed | mean ± std | against | "
+          "difference (same seeds) | p (two-sided) | smallest p possible | p (Holm) |")
+    print("| --- | --- | --- | --- | --- | --- | --- | --- | --- |")
+    for r in rows:
+        per_seed = ", ".join(f"{v:.1f}" for _, v in sorted(r["final"].items()))
+        against = r["against"] or "–"
+        difference = ("–" if math.isnan(r["difference"])
+                      else f"{r['difference']:+.1f} ({len(r['paired_seeds'])})")
+        values = list(r["final"].values())
+        spread = summary(values) if len(values) > 1 else "(1 seed)"
+        print(f"| {r['name']} | {r['change']} | {per_seed} | {spread} | {against} | {difference} | "
+              f"{_number(r['p'])} | {_number(r.get('smallest_possible_p', float('nan')))} | "
+              f"{_number(r['p_holm'])} |")
+    print(json.dumps(rows, default=str))
+
+
 def _number(value: float) -> str:
     return "–" if math.isnan(value) else f"{value:.3f}"
 
@@ -67,9 +136,15 @@ def _number(value: float) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--pair", nargs=2, action="append", required=True, metavar=("BEFORE", "AFTER"))
+    parser.add_argument("--pair", nargs=2, action="append", default=[], metavar=("BEFORE", "AFTER"))
+    parser.add_argument("--ablation", type=Path, help="a YAML file of screened settings (see above)")
     parser.add_argument("--window", type=int, default=500)
     args = parser.parse_args()
+    if bool(args.pair) == bool(args.ablation):
+        parser.error("give either --pair (one or more) or --ablation")
+    if args.ablation:
+        ablation(args.ablation)
+        return
     rows = []
     for before_dir, after_dir in args.pair:
         before, after = runs_of(Path(before_dir)), runs_of(Path(after_dir))

@@ -1,0 +1,83 @@
+# The screens of diagnosis.md as one ablation table, made by
+#   .venv/bin/python bench/compare_grids.py --ablation docs/results/lunarlander-solved/ablation.yaml
+# Each row: a setting, its runs (seed -> run folder, relative to this file), and the row it changes
+# (`against`), compared on the seeds both have. l^g + l^c (both weights 1) unless named;
+# 30,000 training steps; the criterion's window (the final 10 %: evaluations at >= 27,000 steps).
+# Runs stopped early (diagnosis.md) are not here.
+window: 3000
+rows:
+  - name: preset
+    change: "`lunarlander` preset (= `paper-lunarlander`, the paper's settings)"
+    runs: {0: ../experiments/paper-lunarlander-fixed/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: ../experiments/paper-lunarlander-fixed/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: ../experiments/paper-lunarlander-fixed/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: wide
+    against: preset
+    change: "hidden=[128] state_dim=16"
+    runs: {0: ../experiments/lunarlander-screen/wide, 1: ../experiments/lunarlander-screen/wide-seed1, 2: ../experiments/lunarlander-screen/wide-seed2}
+  - name: lrdecay-replay500
+    against: preset
+    change: "lr_decay_rate=0.1 lr_decay_steps=30000 replay_buffer_size=500"
+    runs: {0: ../experiments/lunarlander-screen/lrdecay-replay500}
+  - name: lrdecay-replay500-wide
+    against: lrdecay-replay500
+    change: "hidden=[128] state_dim=16"
+    runs: {0: ../experiments/lunarlander-screen/lrdecay-replay500-wide}
+  - name: wide-lrdecay002
+    against: lrdecay-replay500-wide
+    change: "lr_decay_rate=0.02"
+    runs: {0: ../experiments/lunarlander-screen/wide-lrdecay002}
+  - name: batch256
+    against: preset
+    change: "batch_size=256"
+    runs: {0: ../experiments/lunarlander-screen/batch256-seed0, 1: ../experiments/lunarlander-screen/batch256-seed1, 2: ../experiments/lunarlander-screen/batch256-seed2}
+  - name: batch256-sims100
+    against: batch256
+    change: "num_simulations=100"
+    runs: {0: ../experiments/lunarlander-screen/batch256-sims100-seed0, 1: ../experiments/lunarlander-screen/batch256-sims100-seed1}
+  - name: batch256-reanalyse05
+    against: batch256
+    change: "reanalyze_fraction=0.5"
+    runs: {0: ../experiments/lunarlander-screen/batch256-reanalyse05-seed0, 1: ../experiments/lunarlander-screen/batch256-reanalyse05-seed1, 2: ../experiments/lunarlander-screen/batch256-reanalyse05-seed2}
+  - name: batch256-lrdecay03
+    against: batch256
+    change: "lr_decay_rate=0.3 lr_decay_steps=30000"
+    runs: {0: ../experiments/lunarlander-screen/batch256-lrdecay03-seed0, 1: ../experiments/lunarlander-screen/batch256-lrdecay03-seed1, 2: ../experiments/lunarlander-screen/batch256-lrdecay03-seed2}
+  - name: batch256-average0999
+    against: batch256
+    change: "weights_average_decay=0.999"
+    runs: {0: ../experiments/lunarlander-screen/batch256-average0999-seed0}
+  - name: batch256-ratio005
+    against: batch256
+    change: "train_steps_per_env_step=0.05"
+    runs: {0: ../experiments/lunarlander-screen/batch256-ratio005-seed0}
+  - name: batch256-repeat4
+    against: batch256
+    change: "action_repeat=4"
+    runs: {0: ../experiments/lunarlander-screen/batch256-repeat4-seed0, 1: ../experiments/lunarlander-screen/batch256-repeat4-seed1}
+  - name: held repeat
+    against: batch256
+    change: "action_repeat=4 train_steps_per_env_step=0.1 replay_buffer_size=500"
+    runs: {0: ../experiments/lunarlander-screen/batch256-repeat4-ratio01-replay500-seed0, 1: ../experiments/lunarlander-screen/batch256-repeat4-ratio01-replay500-seed1, 2: ../experiments/lunarlander-screen/batch256-repeat4-ratio01-replay500-seed2}
+  - name: held-lrdecay01
+    against: held repeat
+    change: "lr_decay_rate=0.1 lr_decay_steps=30000"
+    runs: {0: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-lrdecay01-seed0}
+  - name: held-replay1000
+    against: held repeat
+    change: "replay_buffer_size=1000"
+    runs: {0: ../experiments/lunarlander-screen/b256-r4-ratio01-replay1000-seed0}
+  - name: held-sims100
+    against: held repeat
+    change: "num_simulations=100"
+    runs: {0: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-sims100-seed0, 1: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-sims100-seed1}
+  - name: held-discount0997
+    against: held repeat
+    change: "discount=0.997"
+    runs: {0: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-discount0997-seed0, 1: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-discount0997-seed1}
+  - name: held-target100
+    against: held repeat
+    change: "target_network_interval=100 (commit c56b65d: the copy's biases were live)"
+    runs: {0: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100-seed0, 1: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100-seed1, 2: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100-seed2}
+  - name: held-target100-td10
+    against: held-target100
+    change: "td_steps=10 (seed 0 on c56b65d, seeds 1-2 on 96534cc, the whole network copied)"
+    runs: {0: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100-td10-seed0, 1: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100fixed-td10-seed1, 2: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100fixed-td10-seed2}
