@@ -102,12 +102,12 @@ def test_rewards_are_v3s_divided_by_three_on_the_same_flight() -> None:
     plain_obs, plain_rewards = rollout(plain, ACTIONS * 5)
     assert np.array_equal(obs, plain_obs)
     assert np.allclose(rewards, np.array(plain_rewards) / 3, rtol=0, atol=1e-12)
-    assert ref.reward_scale(load_config("lunarlander", VARIANT)) == pytest.approx(1 / 3)
-    assert ref.reward_scale(load_config("lunarlander")) == 1.0
+    assert ref.reward_scale(load_config("paper-lunarlander", VARIANT)) == pytest.approx(1 / 3)
+    assert ref.reward_scale(load_config("paper-lunarlander")) == 1.0
 
 
 def test_games_end_at_700_moves_unless_the_config_says_otherwise() -> None:
-    config = load_config("lunarlander", VARIANT)
+    config = load_config("paper-lunarlander", VARIANT)
     env = make_env(config)
     assert env.spec.max_episode_steps == 700 and isinstance(env.unwrapped, ref.ReferenceLunarLander)
     assert not env.unwrapped.enable_wind
@@ -115,7 +115,7 @@ def test_games_end_at_700_moves_unless_the_config_says_otherwise() -> None:
     short.reset(seed=0)
     assert [short.step(0)[3] for _ in range(5)] == [False] * 4 + [True]
     assert env_spaces(config) == (8, 4)
-    assert type(make_env(load_config("lunarlander")).unwrapped) is LunarLander  # off by default
+    assert type(make_env(load_config("paper-lunarlander")).unwrapped) is LunarLander  # off by default
 
 
 def test_an_unknown_draw_fails_loudly() -> None:
@@ -131,7 +131,7 @@ def small_lunar_weights() -> object:
     from muzero_core.inference import export_weights
     from muzero_core.networks import MuZeroNetwork, NetworkShape
 
-    config = load_config("lunarlander")
+    config = load_config("paper-lunarlander")
     torch.manual_seed(0)
     net = MuZeroNetwork(NetworkShape(observation_dim=8, action_count=4, state_dim=config.state_dim,
                                      hidden=config.hidden,
@@ -141,7 +141,7 @@ def small_lunar_weights() -> object:
 
 
 def test_the_evaluator_plays_the_variant(small_lunar_weights: object) -> None:
-    config = load_config("lunarlander", [*VARIANT, "num_simulations=2", "max_episode_steps=30"])
+    config = load_config("paper-lunarlander", [*VARIANT, "num_simulations=2", "max_episode_steps=30"])
     returns = evaluate(config, small_lunar_weights, 2, seed=0)  # type: ignore[arg-type]
     # 30 moves on the 1/3 scale: shaping and engine costs stay well inside +-100 / 3 per move
     assert len(returns) == 2 and all(abs(r) < 30 * 100 / 3 for r in returns)
@@ -155,7 +155,7 @@ def test_the_evaluator_plays_the_variant(small_lunar_weights: object) -> None:
 ])
 def test_bad_variants_are_refused(overrides: list[str], message: str) -> None:
     with pytest.raises(ConfigError, match="env_variant") as info:
-        load_config("lunarlander", overrides)
+        load_config("paper-lunarlander", overrides)
     assert message in str(info.value)
 
 
@@ -174,7 +174,7 @@ def test_the_grid_is_the_papers_lunarlander_table_on_the_reference(tmp_path: Pat
     assert weights == {"muzero": (0.0, 0.0, 0), "lg": (1.0, 0.0, 0), "lc": (0.0, 1.0, 0),
                        "lg-lc": (1.0, 1.0, 0), "lg-lc-pre": (1.0, 1.0, 5000)}
     # everything else is the paper's LunarLander preset
-    base = load_config("lunarlander")
+    base = load_config("paper-lunarlander")
     muzero = next(s for s in specs if s.variant.name == "muzero" and s.seed == 0).config
     assert muzero == base.replace(env_variant="reference-deterministic", training_steps=30000,
                                   train_steps_per_env_step=0.5, num_envs=1,

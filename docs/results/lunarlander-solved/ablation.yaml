@@ -81,3 +81,18 @@ rows:
     against: held-target100
     change: "td_steps=10 (seed 0 on c56b65d, seeds 1-2 on 96534cc, the whole network copied)"
     runs: {0: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100-td10-seed0, 1: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100fixed-td10-seed1, 2: ../experiments/lunarlander-screen/b256-r4-ratio01-replay500-target100fixed-td10-seed2}
+  - name: grid l^g + l^c
+    against: held-target100-td10
+    change: "the same setting again, all seeds on the fixed code (this folder's grid; commits ba15c98 and 6722424, the same training code)"
+    runs: {0: runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: grid l^g + l^c, against the preset
+    against: preset
+    change: "batch_size=256 action_repeat=4 train_steps_per_env_step=0.1 replay_buffer_size=500 target_network_interval=100 td_steps=10"
+    runs: {0: runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: preset, MuZero
+    change: "`lunarlander` preset, both weights 0"
+    runs: {0: ../experiments/paper-lunarlander-fixed/runs/default/LunarLander-v3/lr0.0/seed0, 1: ../experiments/paper-lunarlander-fixed/runs/default/LunarLander-v3/lr0.0/seed1, 2: ../experiments/paper-lunarlander-fixed/runs/default/LunarLander-v3/lr0.0/seed2}
+  - name: grid MuZero
+    against: preset, MuZero
+    change: "as `grid l^g + l^c, against the preset`, both weights 0"
+    runs: {0: runs/default/LunarLander-v3/lr0.0/seed0, 1: runs/default/LunarLander-v3/lr0.0/seed1, 2: runs/default/LunarLander-v3/lr0.0/seed2}
