@@ -73,14 +73,18 @@ def read_ablation(path: Path) -> tuple[int, list[dict[str, Any]]]:
     (an earlier row's name). Anything else is refused, naming it."""
     spec = yaml.safe_load(path.read_text())
     unknown = set(spec) - {"window", "rows"}
-    if unknown:
-        raise SystemExit(f"{path}: unknown keys {sorted(unknown)} (allowed: window, rows)")
+    if unknown or not {"window", "rows"} <= set(spec):
+        raise SystemExit(f"{path}: needs exactly the keys window and rows, has {sorted(spec)}")
     names: set[str] = set()
     rows = []
     for row in spec["rows"]:
         extra = set(row) - {"name", "change", "runs", "against"}
-        if extra:
-            raise SystemExit(f"{path}: row {row.get('name')!r} has unknown keys {sorted(extra)}")
+        missing_keys = {"name", "change", "runs"} - set(row)
+        if extra or missing_keys:
+            raise SystemExit(f"{path}: row {row.get('name')!r}: unknown keys {sorted(extra)}, "
+                             f"missing keys {sorted(missing_keys)}")
+        if row["name"] in names:
+            raise SystemExit(f"{path}: two rows are named {row['name']!r}")
         if row.get("against") is not None and row["against"] not in names:
             raise SystemExit(f"{path}: row {row['name']!r} is against {row['against']!r}, "
                              "which is not an earlier row")

@@ -40,9 +40,12 @@ def test_ablation_rows_compare_final_windows_on_the_seeds_both_rows_have(tmp_pat
 
 
 @pytest.mark.parametrize("spec, says", [
-    ({"window": 1, "rows": [], "seeds": 3}, "unknown keys ['seeds']"),
+    ({"window": 1, "rows": [], "seeds": 3}, "has ['rows', 'seeds', 'window']"),
+    ({"rows": []}, "needs exactly the keys window and rows"),
     ({"window": 1, "rows": [{"name": "a", "change": "", "runs": {}, "parent": "b"}]},
      "unknown keys ['parent']"),
+    ({"window": 1, "rows": [{"name": "a", "runs": {}}]}, "missing keys ['change']"),
+    ({"window": 1, "rows": [{"name": "a", "change": "", "runs": {}}] * 2}, "two rows are named 'a'"),
     ({"window": 1, "rows": [{"name": "a", "change": "", "runs": {}, "against": "b"}]}, "not an earlier row"),
     ({"window": 1, "rows": [{"name": "a", "change": "", "runs": {0: "absent"}}]}, "no eval.csv"),
 ])
