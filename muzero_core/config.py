@@ -42,6 +42,9 @@ class MuZeroConfig:
     # frames each decision's action is played for, rewards summed (1: every frame; the time
     # limit still counts frames; env steps, games and the discount count decisions)
     action_repeat: int = 1
+    # decisions each observation shows, each with the one-hot of the action that led to it,
+    # newest last (1: the current observation only, the paper's)
+    observation_history: int = 1
     # Networks (MLPs for vector observations)
     state_dim: int = 8
     hidden: tuple[int, ...] = (16,)
@@ -200,7 +203,7 @@ def _validate(c: MuZeroConfig) -> None:
     for name in ("state_dim", "num_simulations", "training_steps", "batch_size", "unroll_steps",
                  "td_steps", "lr_decay_steps", "replay_buffer_size", "num_envs", "eval_interval",
                  "eval_episodes", "checkpoint_interval", "reward_support_size", "value_support_size",
-                 "action_repeat"):
+                 "action_repeat", "observation_history"):
         _check(getattr(c, name) >= 1, name, f"must be at least 1, got {getattr(c, name)}")
     for name in ("max_episode_steps", "pretrain_steps", "min_replay_positions",
                  "reference_eval_interval", "replay_max_positions"):

@@ -13,6 +13,7 @@ from muzero_core.action_repeat import ActionRepeat
 from muzero_core.config import MuZeroConfig
 from muzero_core.game import GameRecord
 from muzero_core.inference import InferenceWeights, bootstrap_values
+from muzero_core.observation_history import ObservationHistory
 from muzero_core.search import SearchParams, choose_actions, params_from_config, search
 
 REANALYSE_CHUNK = 512  # positions per batched search when reanalysing a long game
@@ -30,9 +31,12 @@ def make_frame_env(config: MuZeroConfig) -> gym.Env:
 
 
 def make_env(config: MuZeroConfig) -> gym.Env:
-    """The environment the agent plays: one decision per step, `action_repeat` frames each."""
+    """The environment the agent plays: one decision per step, `action_repeat` frames each, and
+    the last `observation_history` decisions in each observation."""
     env = make_frame_env(config)
-    return ActionRepeat(env, config.action_repeat) if config.action_repeat > 1 else env
+    if config.action_repeat > 1:
+        env = ActionRepeat(env, config.action_repeat)
+    return ObservationHistory(env, config.observation_history) if config.observation_history > 1 else env
 
 
 def env_spaces(config: MuZeroConfig) -> tuple[int, int]:
