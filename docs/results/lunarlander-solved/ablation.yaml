@@ -96,3 +96,7 @@ rows:
     against: preset, MuZero
     change: "as `grid l^g + l^c, against the preset`, both weights 0"
     runs: {0: runs/default/LunarLander-v3/lr0.0/seed0, 1: runs/default/LunarLander-v3/lr0.0/seed1, 2: runs/default/LunarLander-v3/lr0.0/seed2}
+  - name: grid + history8
+    against: grid l^g + l^c
+    change: "observation_history=8 (the last 8 decisions' observations and actions in each observation; commit 88651fa)"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-history8-seed0, 1: ../experiments/lunarlander-screen/lunarlander-history8-seed1, 2: ../experiments/lunarlander-screen/lunarlander-history8-seed2}
