@@ -46,15 +46,20 @@ def runs_of(out: Path) -> dict[tuple[str, str], dict[int, Path]]:
     return found
 
 
+def final_mean(curve: dict[int, float], window: int) -> float:
+    """A curve's mean evaluation over its final `window` training steps (ends included)."""
+    final = max(curve)
+    return float(np.mean([r for s, r in curve.items() if s >= final - window]))
+
+
 def run_values(run: Path, window: int) -> dict[str, float]:
     curve = read_curve(run / "eval.csv")
-    final = max(curve)
     ages: list[float] = []
     with open(run / "metrics.csv", newline="") as f:
         for row in csv.DictReader(f):
             if row.get("target_age") not in (None, ""):
                 ages.append(float(row["target_age"]))
-    return {"final": float(np.mean([r for s, r in curve.items() if s >= final - window])),
+    return {"final": final_mean(curve, window),
             "whole_run": float(np.mean(list(curve.values()))),
             "target_age": float(np.mean(ages)) if ages else float("nan")}
 
@@ -99,8 +104,9 @@ def read_ablation(path: Path) -> tuple[int, list[dict[str, Any]]]:
 
 def ablation(path: Path) -> None:
     window, spec = read_ablation(path)
-    finals = {row["name"]: {seed: run_values(run, window)["final"] for seed, run in row["runs"].items()}
-              for row in spec}
+    # only the final window: run_values would also read every run's metrics.csv for target ages
+    finals = {row["name"]: {seed: final_mean(read_curve(run / "eval.csv"), window)
+                            for seed, run in row["runs"].items()} for row in spec}
     rows = []
     for row in spec:
         mine = finals[row["name"]]

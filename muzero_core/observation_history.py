@@ -46,8 +46,7 @@ class ObservationHistory(gym.Wrapper):
 
     def reset(self, **kwargs: Any) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(**kwargs)
-        for _ in range(self.length):
-            self._entries.append(np.zeros(self.width, np.float32))
+        self._entries.extend(np.zeros(self.width, np.float32) for _ in range(self.length - 1))
         self._entries.append(self._entry(obs, None))
         return self._stacked(), info
 
