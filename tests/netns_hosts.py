@@ -10,7 +10,10 @@ from __future__ import annotations
 
 import os
 import shutil
+import signal
 import subprocess
+import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -37,6 +40,32 @@ def sh(*command: str, check: bool = True, timeout: float = 30) -> subprocess.Com
 
 def ip(*args: str, check: bool = True) -> subprocess.CompletedProcess:
     return sh("ip", *args, check=check)
+
+
+def kill_all(pids: Sequence[int], wait_s: float = 20) -> None:
+    for pid in pids:
+        try:
+            os.kill(pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    deadline = time.monotonic() + wait_s
+    while time.monotonic() < deadline and any(alive(pid) for pid in pids):
+        time.sleep(0.2)
+
+
+def alive(pid: int) -> bool:
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except OSError:
+        return False
+    return "\nState:\tZ" not in status  # a zombie has nothing left but its entry
+
+
+def links_named(prefix: str) -> list[str]:
+    """This machine's links whose names start with `prefix` (a veth end reads `name@ifN`)."""
+    result = ip("-o", "link", "show", check=False)
+    names = [line.split(": ")[1].split("@")[0] for line in result.stdout.splitlines() if ": " in line]
+    return [name for name in names if name.startswith(prefix)]
 
 
 def netns_inode(name: str) -> int:
@@ -86,7 +115,10 @@ class Host:
         ip("link", "set", self.outer_link, "up")
 
     def remove(self) -> None:
-        ip("netns", "del", self.name, check=False)  # takes its veth pair with it
+        # the veth pair first, by its end here: a namespace goes (with its end) only once no
+        # process holds it, and the kernel frees it later still, so its name could outlive this
+        ip("link", "del", self.outer_link, check=False)
+        ip("netns", "del", self.name, check=False)
 
 
 @dataclass
@@ -148,16 +180,20 @@ def skip_without_namespaces(what: str) -> None:
 
 
 def remove_leftovers() -> list[str]:
-    """Remove what an earlier run of these tests left behind; returns what was found. The
-    engines that ran inside the namespaces must be stopped first (swarm_nodes does)."""
+    """Remove what an earlier (killed) run of these tests left behind: the processes still in its
+    namespaces, the namespaces, every link named with PREFIX (a veth whose namespace a process
+    still holds outlives `ip netns del`), the firewall rule; returns what was found."""
     found = []
     listing = ip("netns", "list", check=False).stdout.split("\n")
     for name in [line.split()[0] for line in listing if line.startswith(PREFIX)]:
         found.append(f"netns {name}")
+        if pids := pids_in_netns(name):
+            found.append(f"{len(pids)} processes in {name}")
+            kill_all(pids)
         ip("netns", "del", name, check=False)
-    if ip("link", "show", BRIDGE, check=False).returncode == 0:
-        found.append(f"bridge {BRIDGE}")
-        ip("link", "del", BRIDGE, check=False)
+    for link in links_named(PREFIX):
+        found.append(f"link {link}")
+        ip("link", "del", link, check=False)
     for _ in range(10):  # bounded: one rule per earlier run
         if sh("iptables", "-D", *FORWARD_RULE, check=False).returncode != 0:
             break

@@ -14,7 +14,6 @@ from __future__ import annotations
 import json
 import os
 import shutil
-import signal
 import subprocess
 import time
 from collections.abc import Sequence
@@ -22,7 +21,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from container_helpers import docker, wait_until
-from netns_hosts import PREFIX, Host, HostNetwork, pids_in_netns
+from netns_hosts import PREFIX, Host, HostNetwork, kill_all, pids_in_netns
 from netns_hosts import remove_leftovers as remove_network_leftovers
 
 # fixed, so that a later run finds what a killed one left (engines' state, mounts). A tmpfs: three
@@ -65,25 +64,6 @@ def pids_mentioning(path: Path) -> list[int]:
         except OSError:
             continue
     return found
-
-
-def kill_all(pids: Sequence[int], wait_s: float = 20) -> None:
-    for pid in pids:
-        try:
-            os.kill(pid, signal.SIGKILL)
-        except ProcessLookupError:
-            pass
-    deadline = time.monotonic() + wait_s
-    while time.monotonic() < deadline and any(alive(pid) for pid in pids):
-        time.sleep(0.2)
-
-
-def alive(pid: int) -> bool:
-    try:
-        status = Path(f"/proc/{pid}/status").read_text()
-    except OSError:
-        return False
-    return "\nState:\tZ" not in status  # a zombie has nothing left but its entry
 
 
 def unmount_under(path: Path) -> int:
