@@ -92,6 +92,17 @@ WATCHED = [("learner", "muzero_learner_training_step", "grows"),
            ("evaluator", "muzero_evaluator_training_step", "grows"),
            ("actor", "muzero_actor_env_steps_per_second", "either"),  # set every 2 s
            ("actor", "muzero_actor_games_pushed_total", "grows")]
+# the counter that moves each time this gauge is set: equal reads of the gauge mean it held still
+# only if the counter held too (early CartPole evaluations repeat rewards: 9, 10, 9 reads as still)
+SET_WITH = {"muzero_evaluator_episode_reward": "muzero_evaluator_evaluations_total"}
+# the view's own health deadline is 2 s; what is tested here is its figures, not that deadline
+# on a loaded CI machine
+COLLECT_TIMEOUT_S = 10.0
+
+
+def held_still(before: dict[str, float], after: dict[str, float], gauge: str) -> bool:
+    counter = SET_WITH.get(gauge)
+    return counter is None or before[counter] == after[counter]
 
 
 def test_the_views_figures_are_the_services_metrics_at_that_moment(running_up) -> None:
@@ -107,7 +118,7 @@ def test_the_views_figures_are_the_services_metrics_at_that_moment(running_up) -
     checked: set[tuple[str, str]] = set()
     for _ in range(20):
         before = {e.name: raw_samples(e.metrics_url) for e in endpoints}
-        states = collect(endpoints)
+        states = collect(endpoints, timeout=COLLECT_TIMEOUT_S)
         after = {e.name: raw_samples(e.metrics_url) for e in endpoints}
         for state in states:
             name = state.endpoint.name
@@ -118,7 +129,7 @@ def test_the_views_figures_are_the_services_metrics_at_that_moment(running_up) -
                 seen, b, a = state.value(metric), before[name][metric], after[name][metric]
                 if moves == "grows":
                     assert b <= seen <= a, (name, metric, b, seen, a)
-                elif b == a:
+                elif b == a and held_still(before[name], after[name], metric):
                     assert seen == b, (name, metric, b, seen, a)
                     checked.add((name, metric))
         if checked == gauges:
