@@ -182,7 +182,17 @@ def test_a_shape_whose_product_wraps_int64_is_refused(replay) -> None:
 
 
 def test_an_environment_variant_is_another_environment_to_the_peers() -> None:
-    plain = make_fingerprint(load_config("lunarlander"), 8, 4)
-    variant = make_fingerprint(load_config("lunarlander", ["env_variant=reference-deterministic"]), 8, 4)
+    plain = make_fingerprint(load_config("paper-lunarlander"), 8, 4)
+    variant = make_fingerprint(load_config("paper-lunarlander", ["env_variant=reference-deterministic"]),
+                               8, 4)
     assert differences(plain, variant) == [
         "env_id: here 'LunarLander-v3', peer 'LunarLander-v3/reference-deterministic'"]
+
+
+def test_a_decision_every_n_frames_is_another_environment_to_the_peers() -> None:
+    every_frame = make_fingerprint(load_config("paper-lunarlander"), 8, 4)
+    repeated = make_fingerprint(load_config("paper-lunarlander", ["action_repeat=4"]), 8, 4)
+    both = make_fingerprint(load_config("lunarlander", ["env_variant=reference-deterministic"]), 8, 4)
+    assert differences(every_frame, repeated) == [
+        "env_id: here 'LunarLander-v3', peer 'LunarLander-v3/action_repeat=4'"]
+    assert both.env_id == "LunarLander-v3/reference-deterministic/action_repeat=4"
