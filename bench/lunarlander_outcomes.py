@@ -1,6 +1,8 @@
 """How a LunarLander run's greedy policy ends its episodes: landed (the final reward is +100, the
 lander at rest), crashed (-100: body contact or out of bounds) or timed out (the 1,000-step
-limit), from a checkpoint of `muzero train`.
+limit), from a checkpoint of `muzero train`. On the reference's variant (`env_variant:
+reference-deterministic`) the final rewards are +-100 / 3 and the limit 700 frames; returns are
+printed in the scale the run saw (x 3 for the original one).
 
 The episodes are played by `muzero_core.self_play.evaluate` itself (the same greedy search as the
 run's eval.csv; seeds 10,000 + i as there at step 0): each environment it makes is wrapped to
@@ -42,6 +44,7 @@ from muzero_core.config import MuZeroConfig
 from muzero_core.inference import InferenceWeights, export_weights
 from muzero_core.learner import load_acting_network
 from muzero_core.networks import NetworkShape
+from muzero_core.reference_lunarlander import reward_scale
 
 LANDED, CRASHED, TIMED_OUT, OTHER = "landed", "crashed", "timed_out", "other"
 
@@ -58,12 +61,13 @@ class Episode:
     main_engine: int  # moves that fired the main engine (action 2)
 
 
-def classify(final_reward: float, terminated: bool, truncated: bool) -> str:
+def classify(final_reward: float, terminated: bool, truncated: bool, scale: float = 1.0) -> str:
     """LunarLander sets the last reward to exactly +100 (at rest) or -100 (crash, out of bounds)
-    when it terminates; a truncation is the time limit."""
-    if terminated and final_reward == 100.0:
+    when it terminates, times `scale` where the environment scales its rewards; a truncation is
+    the time limit."""
+    if terminated and np.isclose(final_reward, 100.0 * scale, rtol=0, atol=1e-9):
         return LANDED
-    if terminated and final_reward == -100.0:
+    if terminated and np.isclose(final_reward, -100.0 * scale, rtol=0, atol=1e-9):
         return CRASHED
     if truncated:
         return TIMED_OUT
@@ -73,9 +77,9 @@ def classify(final_reward: float, terminated: bool, truncated: bool) -> str:
 class OutcomeRecorder(gym.Wrapper):
     """Records each finished episode of the wrapped environment into `episodes`."""
 
-    def __init__(self, env: gym.Env, episodes: list[Episode]) -> None:
+    def __init__(self, env: gym.Env, episodes: list[Episode], scale: float = 1.0) -> None:
         super().__init__(env)
-        self.episodes = episodes
+        self.episodes, self.scale = episodes, scale
         self._start_episode()
 
     def _start_episode(self) -> None:
@@ -95,8 +99,8 @@ class OutcomeRecorder(gym.Wrapper):
         if touching and self.first_contact is None:
             self.first_contact = self.length
         if terminated or truncated:
-            self.episodes.append(Episode(classify(float(reward), bool(terminated), bool(truncated)),
-                                         self.length, self.total, float(reward), touching,
+            outcome = classify(float(reward), bool(terminated), bool(truncated), self.scale)
+            self.episodes.append(Episode(outcome, self.length, self.total, float(reward), touching,
                                          float(obs[1]), self.first_contact, self.main_engine))
         return obs, reward, terminated, truncated, info
 
@@ -106,7 +110,8 @@ def recorded_envs(episodes: list[Episode]) -> Iterator[None]:
     """`self_play.make_frame_env` wrapped with an OutcomeRecorder while the block runs: inside
     any action repeat, so lengths count frames and the final reward is the last frame's."""
     original = self_play.make_frame_env
-    self_play.make_frame_env = lambda config: OutcomeRecorder(original(config), episodes)
+    self_play.make_frame_env = lambda config: OutcomeRecorder(original(config), episodes,
+                                                              reward_scale(config))
     try:
         yield
     finally:

@@ -24,6 +24,11 @@ def test_outcomes_follow_the_final_reward_and_the_time_limit() -> None:
     assert outcomes.classify(-100.0, True, False) == outcomes.CRASHED
     assert outcomes.classify(-0.3, False, True) == outcomes.TIMED_OUT
     assert outcomes.classify(2.0, True, False) == outcomes.OTHER
+    # the reference's variant divides every reward by 3: its +-100 arrive as +-33.3...
+    third = 1 / 3
+    assert outcomes.classify(100.0 * third, True, False, third) == outcomes.LANDED
+    assert outcomes.classify(-100.0 * third, True, False, third) == outcomes.CRASHED
+    assert outcomes.classify(100.0, True, False, third) == outcomes.OTHER
 
 
 def test_decision_margins_on_hand_counted_visits() -> None:
