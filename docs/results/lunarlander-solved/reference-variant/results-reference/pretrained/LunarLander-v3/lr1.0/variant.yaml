@@ -1,0 +1,36 @@
+name: lg-lc-pre
+label: l^g + l^c pre
+group: pretrained
+weight: '1.0'
+env: LunarLander-v3
+seeds:
+- 0
+- 1
+- 2
+protocol: reference
+seeds_planned:
+- 0
+- 1
+- 2
+training_steps: 30000
+pretrain_steps: 5000
+overrides:
+  reconstruction_weight: 1.0
+  consistency_weight: 1.0
+  pretrain_steps: 5000
+runs:
+- seed: 0
+  run_dir: docs/results/lunarlander-solved/reference-variant/runs/pretrained/LunarLander-v3/lr1.0/seed0
+  wall_s: 3670.06
+  env_steps: 352672
+  commit: 947642bd79a28d5ab811382d9b0716bd83de0ff1
+- seed: 1
+  run_dir: docs/results/lunarlander-solved/reference-variant/runs/pretrained/LunarLander-v3/lr1.0/seed1
+  wall_s: 3164.43
+  env_steps: 353568
+  commit: 53f633b92f63f4811631caa66b31a75a6c60ee4f
+- seed: 2
+  run_dir: docs/results/lunarlander-solved/reference-variant/runs/pretrained/LunarLander-v3/lr1.0/seed2
+  wall_s: 2891.77
+  env_steps: 353056
+  commit: 53f633b92f63f4811631caa66b31a75a6c60ee4f
