@@ -100,3 +100,7 @@ rows:
     against: grid l^g + l^c
     change: "observation_history=8 (the last 8 decisions' observations and actions in each observation; commit 88651fa)"
     runs: {0: ../experiments/lunarlander-screen/lunarlander-history8-seed0, 1: ../experiments/lunarlander-screen/lunarlander-history8-seed1, 2: ../experiments/lunarlander-screen/lunarlander-history8-seed2}
+  - name: grid + discount 0.99
+    against: grid l^g + l^c
+    change: "discount=0.99 (commit 6a3f25c; the +100 of going to sleep on the pad is worth waiting for only when a delay costs: at 0.999 a decision, resting 50 decisions longer costs 5 %, at 0.99 40 %)"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-discount099-seed0, 1: ../experiments/lunarlander-screen/lunarlander-discount099-seed1, 2: ../experiments/lunarlander-screen/lunarlander-discount099-seed2}
