@@ -17,8 +17,12 @@ def make_fingerprint(config: MuZeroConfig, observation_dim: int, action_count: i
     # a variant of the environment (env_variant) is another environment, and so is a decision
     # every N frames (action_repeat: a stored step is N frames, its reward their sum): both travel
     # in env_id, so that services playing differently refuse each other's games and weights
-    env = "/".join([config.env_id, *([config.env_variant] if config.env_variant else []),
-                    *([f"action_repeat={config.action_repeat}"] if config.action_repeat > 1 else [])])
+    parts = [config.env_id]
+    if config.env_variant:
+        parts.append(config.env_variant)
+    if config.action_repeat > 1:
+        parts.append(f"action_repeat={config.action_repeat}")
+    env = "/".join(parts)
     return pb.ConfigFingerprint(
         env_id=env, observation_shape=[observation_dim], action_count=action_count,
         state_dim=config.state_dim, hidden=list(config.hidden),
