@@ -19,7 +19,10 @@ Prints one JSON object: counts and shares per outcome; per outcome the mean retu
 how many ended with a leg on the ground and the mean final height (observation[1], 0 at the
 pad): a timed-out lander on the ground is sliding or rocking, one above it hovers; the share of
 moves that fired the main engine, and the mean move at which a leg first touched (a lander that
-lands late either descends slowly or sits on the pad firing: these two tell which). And how close
+lands late either descends slowly or sits on the pad firing: these two tell which); how it
+arrived at that first touch (`at_contact`: mean |angle| and |angular velocity|, the vertical
+speed, how many touched over the pad: a lander that crashes after its legs touched arrived tilted,
+turning or fast, or off the pad on a slope). And how close
 the greedy choices were (`decisions`): per move, the most-visited action's share of the root's
 visits minus the runner-up's; a policy whose moves are won by a visit or two swings with small
 changes of the network.
@@ -59,6 +62,13 @@ class Episode:
     height: float  # observation[1] at the end: 0 is the pad's height
     first_contact: int | None  # the move at which a leg first touched, None if none did
     main_engine: int  # moves that fired the main engine (action 2)
+    # at the first touch: |angle| (rad), |angular velocity| and the vertical speed (observation
+    # 4, 5, 3: a lander that arrives tilted or turning tips onto its body), and whether it was
+    # over the pad (|x| < 0.2, observation 0: the pad spans the middle fifth)
+    contact_angle: float | None = None
+    contact_spin: float | None = None
+    contact_fall: float | None = None
+    contact_on_pad: bool | None = None
 
 
 def classify(final_reward: float, terminated: bool, truncated: bool, scale: float = 1.0) -> str:
@@ -85,6 +95,7 @@ class OutcomeRecorder(gym.Wrapper):
     def _start_episode(self) -> None:
         self.length, self.total, self.main_engine = 0, 0.0, 0
         self.first_contact: int | None = None
+        self.contact_obs: np.ndarray | None = None
 
     def reset(self, **kwargs: Any) -> tuple[Any, dict[str, Any]]:
         self._start_episode()
@@ -98,10 +109,15 @@ class OutcomeRecorder(gym.Wrapper):
         touching = bool(obs[6] > 0.5 or obs[7] > 0.5)
         if touching and self.first_contact is None:
             self.first_contact = self.length
+            self.contact_obs = np.array(obs, np.float64)
         if terminated or truncated:
             outcome = classify(float(reward), bool(terminated), bool(truncated), self.scale)
-            self.episodes.append(Episode(outcome, self.length, self.total, float(reward), touching,
-                                         float(obs[1]), self.first_contact, self.main_engine))
+            at = self.contact_obs
+            self.episodes.append(Episode(
+                outcome, self.length, self.total, float(reward), touching, float(obs[1]),
+                self.first_contact, self.main_engine,
+                None if at is None else abs(float(at[4])), None if at is None else abs(float(at[5])),
+                None if at is None else float(at[3]), None if at is None else bool(abs(at[0]) < 0.2)))
         return obs, reward, terminated, truncated, info
 
 
@@ -177,9 +193,15 @@ def summarise(episodes: list[Episode]) -> dict[str, Any]:
             out[outcome]["mean_final_height"] = round(float(np.mean([e.height for e in chosen])), 3)
             out[outcome]["main_engine_share"] = round(
                 sum(e.main_engine for e in chosen) / sum(e.length for e in chosen), 3)
-            touched = [e.first_contact for e in chosen if e.first_contact is not None]
-            if touched:  # moves in the air before a leg first touched
-                out[outcome]["mean_first_contact"] = round(float(np.mean(touched)), 1)
+            touched = [e for e in chosen if e.first_contact is not None]
+            if touched:  # moves in the air before a leg first touched, and how it arrived
+                out[outcome]["mean_first_contact"] = round(float(np.mean(
+                    [e.first_contact for e in touched])), 1)
+                out[outcome]["at_contact"] = {
+                    "mean_abs_angle": round(float(np.mean([e.contact_angle for e in touched])), 3),
+                    "mean_abs_spin": round(float(np.mean([e.contact_spin for e in touched])), 3),
+                    "mean_fall_speed": round(float(np.mean([e.contact_fall for e in touched])), 3),
+                    "on_pad": sum(bool(e.contact_on_pad) for e in touched)}
     return out
 
 

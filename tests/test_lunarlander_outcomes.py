@@ -88,11 +88,35 @@ def test_the_recorder_counts_main_engine_moves_and_the_first_contact(action: int
         obs, _, terminated, truncated, _ = env.step(action)
         moves += 1
         if contact is None and (obs[6] > 0.5 or obs[7] > 0.5):
-            contact = moves
+            contact, touch = moves, obs.copy()
         done = terminated or truncated
     env.close()
     (episode,) = episodes
     assert episode.length == moves and episode.first_contact == contact
+    if contact is not None:  # the state it touched in, as the observation showed it
+        assert episode.contact_angle == pytest.approx(abs(touch[4]))
+        assert episode.contact_spin == pytest.approx(abs(touch[5]))
+        assert episode.contact_fall == pytest.approx(touch[3])
+        assert episode.contact_on_pad == (abs(touch[0]) < 0.2)
     assert episode.main_engine == (moves if action == 2 else 0)
     if action == 0:  # falling with no engine: it touches down and the episode ends on the ground
         assert contact is not None and contact <= moves
+
+
+def test_the_summary_says_how_each_outcome_arrived_at_its_first_touch() -> None:
+    def episode(outcome: str, angle: float | None, on_pad: bool | None) -> outcomes.Episode:
+        touched = angle is not None
+        return outcomes.Episode(outcome, 200, 100.0, 0.0, touched, 0.0, 150 if touched else None,
+                                50, angle, 0.1 if touched else None, -0.2 if touched else None,
+                                on_pad)
+
+    found = outcomes.summarise([episode(outcomes.CRASHED, 0.4, True),
+                                episode(outcomes.CRASHED, 0.2, False),
+                                episode(outcomes.CRASHED, None, None),  # out of bounds, never touched
+                                episode(outcomes.LANDED, 0.02, True)])
+    crashed = found[outcomes.CRASHED]
+    assert crashed["count"] == 3 and crashed["mean_first_contact"] == 150.0
+    assert crashed["at_contact"] == {"mean_abs_angle": pytest.approx(0.3), "mean_abs_spin": 0.1,
+                                     "mean_fall_speed": -0.2, "on_pad": 1}
+    assert found[outcomes.LANDED]["at_contact"]["mean_abs_angle"] == pytest.approx(0.02)
+    assert "at_contact" not in found[outcomes.TIMED_OUT]

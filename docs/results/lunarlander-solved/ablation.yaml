@@ -104,3 +104,15 @@ rows:
     against: grid l^g + l^c
     change: "discount=0.99 (commit 6a3f25c; the +100 of going to sleep on the pad is worth waiting for only when a delay costs: at 0.999 a decision, resting 50 decisions longer costs 5 %, at 0.99 40 %)"
     runs: {0: ../experiments/lunarlander-screen/lunarlander-discount099-seed0, 1: ../experiments/lunarlander-screen/lunarlander-discount099-seed1, 2: ../experiments/lunarlander-screen/lunarlander-discount099-seed2}
+  - name: grid + 2000 games
+    against: grid l^g + l^c
+    change: "replay_buffer_size=2000 (commit a8783b0; with the target network the value targets no longer age with the window, and a longer one keeps more of the crash games)"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-replay2000-full-seed0, 1: ../experiments/lunarlander-screen/lunarlander-replay2000-full-seed1, 2: ../experiments/lunarlander-screen/lunarlander-replay2000-full-seed2}
+  - name: grid + discount 0.99 + 2000 games
+    against: grid l^g + l^c
+    change: "discount=0.99 replay_buffer_size=2000 (commit ad1cf76, the training code of a8783b0; the two together, now in the preset)"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed0, 1: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed1, 2: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed2}
+  - name: discount 0.99 + 2000 games, against discount 0.99
+    against: grid + discount 0.99
+    change: "replay_buffer_size=2000"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed0, 1: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed1, 2: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed2}
