@@ -24,10 +24,10 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+from lunarlander_outcomes import CRASHED, LANDED, OTHER, TIMED_OUT  # the greedy episodes' classes
 
 from muzero_core.reference_lunarlander import reward_scale
 
-LANDED, CRASHED, TIMED_OUT, OTHER = "landed", "crashed", "timed_out", "other"
 OUTCOMES = (LANDED, CRASHED, TIMED_OUT, OTHER)
 _STEP = re.compile(r"step_(\d+)\.npz$")
 
