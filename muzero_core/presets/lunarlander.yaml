@@ -1,9 +1,10 @@
 # LunarLander-v3 (gymnasium 1.x; the paper used v2): the settings tuned to land, each deviation
 # from the paper's (`paper-lunarlander`, which the paper grids run on) with why it is there.
-# Evidence: docs/results/lunarlander-solved/ (diagnosis.md, its ablation table and grid; 3 seeds
-# a setting, so no single change is established by the tests there). Together these raised the
-# final 10 % of 30,000 steps on every seed of both variants: l^g + l^c 151.8 ± 39.9 against the
-# paper's settings' 94.8 ± 92.3, MuZero 28.0 ± 107.1 against -50.3 ± 43.8; they do not yet reach
+# Evidence: docs/results/lunarlander-solved/ (diagnosis.md, its ablation table and grids; 3 seeds
+# a setting, so no single change is established by the tests there). Without the last two
+# (discount 0.99, 2,000 games) these raised the final 10 % of 30,000 steps on every seed of both
+# variants: l^g + l^c 151.8 ± 39.9 against the paper's settings' 94.8 ± 92.3, MuZero 28.0 ± 107.1
+# against -50.3 ± 43.8; with them, see grid-discount099-replay2000/ there. They do not yet reach
 # the 200 that counts as solved on every seed.
 base: paper-lunarlander
 # one decision every 4 frames (their rewards summed): deciding every frame, the lander descended

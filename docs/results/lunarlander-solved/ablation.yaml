@@ -116,3 +116,15 @@ rows:
     against: grid + discount 0.99
     change: "replay_buffer_size=2000"
     runs: {0: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed0, 1: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed1, 2: ../experiments/lunarlander-screen/lunarlander-discount099-replay2000-seed2}
+  - name: new grid l^g + l^c
+    against: grid + discount 0.99 + 2000 games
+    change: "the same setting again, on the preset that now holds it (grid-discount099-replay2000/, muzero experiment)"
+    runs: {0: grid-discount099-replay2000/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount099-replay2000/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount099-replay2000/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid l^g + l^c, against the old grid
+    against: grid l^g + l^c
+    change: "discount=0.99 replay_buffer_size=2000"
+    runs: {0: grid-discount099-replay2000/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount099-replay2000/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount099-replay2000/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid MuZero
+    against: grid MuZero
+    change: "discount=0.99 replay_buffer_size=2000, both weights 0"
+    runs: {0: grid-discount099-replay2000/runs/default/LunarLander-v3/lr0.0/seed0, 1: grid-discount099-replay2000/runs/default/LunarLander-v3/lr0.0/seed1, 2: grid-discount099-replay2000/runs/default/LunarLander-v3/lr0.0/seed2}
