@@ -113,11 +113,11 @@ class OutcomeRecorder(gym.Wrapper):
         if terminated or truncated:
             outcome = classify(float(reward), bool(terminated), bool(truncated), self.scale)
             at = self.contact_obs
-            self.episodes.append(Episode(
-                outcome, self.length, self.total, float(reward), touching, float(obs[1]),
-                self.first_contact, self.main_engine,
-                None if at is None else abs(float(at[4])), None if at is None else abs(float(at[5])),
-                None if at is None else float(at[3]), None if at is None else bool(abs(at[0]) < 0.2)))
+            contact = (None,) * 4 if at is None else (
+                abs(float(at[4])), abs(float(at[5])), float(at[3]), bool(abs(at[0]) < 0.2))
+            self.episodes.append(Episode(outcome, self.length, self.total, float(reward), touching,
+                                         float(obs[1]), self.first_contact, self.main_engine,
+                                         *contact))
         return obs, reward, terminated, truncated, info
 
 

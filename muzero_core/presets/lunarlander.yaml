@@ -21,7 +21,7 @@ batch_size: 256
 train_steps_per_env_step: 0.1
 # the last 2,000 games (not the 500 first chosen with the held actor): with the target network
 # the value targets no longer age with the window, and a longer one keeps the crash games the
-# actors still play (22-45 % of the newest games at the end) to learn their values from; with
+# actors still play (18-55 % of the newest games at the end) to learn their values from; with
 # discount 0.99 below, every seed's final 10 % rose over 500 games (162.3, 156.4, 203.5 against
 # 147.4, 114.2, 193.7; 3 seeds, not established)
 replay_buffer_size: 2000
@@ -33,5 +33,5 @@ td_steps: 10
 # 0.99 a decision (the paper: 0.999): the +100 of a landing comes only once the lander is at rest,
 # ~7 decisions after its last engine impulse; at 0.999 waiting 50 decisions more cost 5 % of it,
 # and the final checkpoints sat on the pad firing until the time limit in 18 of 60 episodes (the
-# actors' newest games: 20-46 %); at 0.99 (40 %) in 2 of 60 (2-8 %)
+# actors' newest games at the end: 15-49 %); at 0.99 (40 %) in 2 of 60 (4-6 %)
 discount: 0.99
