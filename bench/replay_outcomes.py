@@ -19,17 +19,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import re
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from lunarlander_outcomes import CRASHED, LANDED, OTHER, TIMED_OUT  # the greedy episodes' classes
 
+from muzero_core.checkpoint import list_checkpoints
 from muzero_core.reference_lunarlander import reward_scale
 
 OUTCOMES = (LANDED, CRASHED, TIMED_OUT, OTHER)
-_STEP = re.compile(r"step_(\d+)\.npz$")
 
 
 def game_outcomes(arrays: dict[str, np.ndarray], scale: float = 1.0) -> list[tuple[str, float, int]]:
@@ -72,8 +71,7 @@ def window_report(arrays: dict[str, np.ndarray], scale: float, newest: float) ->
 
 
 def checkpoint_files(directory: Path) -> list[tuple[int, Path]]:
-    found = [(int(m.group(1)), p) for p in directory.glob("step_*.npz") if (m := _STEP.search(p.name))]
-    return sorted(found)
+    return [(int(p.stem.split("_")[1]), p) for p in list_checkpoints(directory, ".npz")]
 
 
 def main() -> None:

@@ -17,7 +17,7 @@ import numpy as np
 
 log = logging.getLogger("muzero.checkpoint")
 
-_NAME = re.compile(r"step_(\d+)\.pt$")
+_NAME = re.compile(r"step_(\d+)\.(pt|npz)$")
 
 
 class CheckpointError(RuntimeError):
@@ -76,8 +76,10 @@ def remove_temporaries(directory: Path) -> list[Path]:
     return removed
 
 
-def list_checkpoints(directory: Path) -> list[Path]:
-    found = [(int(m.group(1)), p) for p in directory.glob("step_*.pt") if (m := _NAME.search(p.name))]
+def list_checkpoints(directory: Path, suffix: str = ".pt") -> list[Path]:
+    """step_N.pt files oldest first (suffix ".npz": the replay windows saved beside them)."""
+    found = [(int(m.group(1)), p) for p in directory.glob(f"step_*{suffix}")
+             if (m := _NAME.search(p.name))]
     return [p for _, p in sorted(found)]
 
 
