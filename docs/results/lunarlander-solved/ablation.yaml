@@ -128,3 +128,23 @@ rows:
     against: grid MuZero
     change: "discount=0.99 replay_buffer_size=2000, both weights 0"
     runs: {0: grid-discount099-replay2000/runs/default/LunarLander-v3/lr0.0/seed0, 1: grid-discount099-replay2000/runs/default/LunarLander-v3/lr0.0/seed1, 2: grid-discount099-replay2000/runs/default/LunarLander-v3/lr0.0/seed2}
+  - name: new grid + 20 decisions a step
+    against: new grid l^g + l^c
+    change: "train_steps_per_env_step=0.05 (commit f6de710; the actor held to 20 decisions per training step instead of 10: twice the fresh games for the same training steps)"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-ratio005-seed0, 1: ../experiments/lunarlander-screen/lunarlander-ratio005-seed1, 2: ../experiments/lunarlander-screen/lunarlander-ratio005-seed2}
+  - name: new grid + 20 decisions a step, again
+    against: new grid l^g + l^c
+    change: "the same setting again (grid-ratio005/, muzero experiment --variants lg-lc; commit f6de710)"
+    runs: {0: grid-ratio005/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-ratio005/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-ratio005/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: 20 decisions a step + lr decay
+    against: new grid + 20 decisions a step
+    change: "lr_decay_rate=0.1 lr_decay_steps=30000 (commit f6de710; the learning rate decayed to a tenth over the run, 0.005 x 0.1^(step / 30,000))"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-ratio005-lrdecay01-seed0, 1: ../experiments/lunarlander-screen/lunarlander-ratio005-lrdecay01-seed1, 2: ../experiments/lunarlander-screen/lunarlander-ratio005-lrdecay01-seed2}
+  - name: 20 decisions a step + lr decay, against the new grid
+    against: new grid l^g + l^c
+    change: "train_steps_per_env_step=0.05 lr_decay_rate=0.1 lr_decay_steps=30000"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-ratio005-lrdecay01-seed0, 1: ../experiments/lunarlander-screen/lunarlander-ratio005-lrdecay01-seed1, 2: ../experiments/lunarlander-screen/lunarlander-ratio005-lrdecay01-seed2}
+  - name: 20 decisions a step + lr decay, again
+    against: 20 decisions a step + lr decay
+    change: "the same setting again (grid-ratio005-lrdecay01/, muzero experiment --variants lg-lc; commit f6de710)"
+    runs: {0: grid-ratio005-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-ratio005-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-ratio005-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed2}
