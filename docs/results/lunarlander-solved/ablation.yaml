@@ -148,3 +148,7 @@ rows:
     against: 20 decisions a step + lr decay
     change: "the same setting again (grid-ratio005-lrdecay01/, muzero experiment --variants lg-lc; commit f6de710)"
     runs: {0: grid-ratio005-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-ratio005-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-ratio005-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid + temperature 0.1 from 15,000
+    against: new grid l^g + l^c
+    change: "visit_softmax_temperatures=[[0, 0.35], [15000, 0.1]] (commit f6de710; the actors draw from the visits at 0.1 in the second half, closer to the greedy search)"
+    runs: {0: ../experiments/lunarlander-screen/lunarlander-temp01-seed0, 1: ../experiments/lunarlander-screen/lunarlander-temp01-seed1, 2: ../experiments/lunarlander-screen/lunarlander-temp01-seed2}
