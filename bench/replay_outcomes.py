@@ -25,7 +25,7 @@ from typing import Any
 import numpy as np
 from lunarlander_outcomes import CRASHED, LANDED, OTHER, TIMED_OUT  # the greedy episodes' classes
 
-from muzero_core.checkpoint import list_checkpoints
+from muzero_core.checkpoint import list_checkpoints, step_of_checkpoint
 from muzero_core.reference_lunarlander import reward_scale
 
 OUTCOMES = (LANDED, CRASHED, TIMED_OUT, OTHER)
@@ -71,7 +71,7 @@ def window_report(arrays: dict[str, np.ndarray], scale: float, newest: float) ->
 
 
 def checkpoint_files(directory: Path) -> list[tuple[int, Path]]:
-    return [(int(p.stem.split("_")[1]), p) for p in list_checkpoints(directory, ".npz")]
+    return [(step_of_checkpoint(p), p) for p in list_checkpoints(directory, ".npz")]
 
 
 def main() -> None:

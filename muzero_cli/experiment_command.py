@@ -33,7 +33,7 @@ from muzero_cli.experiments.layout import read_curve, write_curve_set
 from muzero_cli.interrupts import stop_signals_interrupt
 from muzero_cli.run_info import recorded_commit
 from muzero_core import csv_rows
-from muzero_core.checkpoint import list_checkpoints
+from muzero_core.checkpoint import list_checkpoints, step_of_checkpoint
 from muzero_core.config import REFERENCE_EVAL_CSV, ConfigError, save_config
 
 LOG_NAME = "train.log"
@@ -75,7 +75,7 @@ def steps_done(run_dir: Path) -> int:
 
 def checkpoint_step(run_dir: Path) -> int | None:
     paths = list_checkpoints(run_dir / "checkpoints") if (run_dir / "checkpoints").is_dir() else []
-    return int(paths[-1].stem.split("_")[1]) if paths else None
+    return step_of_checkpoint(paths[-1]) if paths else None
 
 
 def is_finished(spec: RunSpec) -> bool:

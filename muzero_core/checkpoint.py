@@ -76,10 +76,16 @@ def remove_temporaries(directory: Path) -> list[Path]:
     return removed
 
 
+def step_of_checkpoint(path: Path) -> int | None:
+    """N of a step_N.pt (or step_N.npz) file; None for any other name."""
+    m = _NAME.search(path.name)
+    return int(m.group(1)) if m else None
+
+
 def list_checkpoints(directory: Path, suffix: str = ".pt") -> list[Path]:
     """step_N.pt files oldest first (suffix ".npz": the replay windows saved beside them)."""
-    found = [(int(m.group(1)), p) for p in directory.glob(f"step_*{suffix}")
-             if (m := _NAME.search(p.name))]
+    found = [(step, p) for p in directory.glob(f"step_*{suffix}")
+             if (step := step_of_checkpoint(p)) is not None]
     return [p for _, p in sorted(found)]
 
 
