@@ -152,3 +152,11 @@ rows:
     against: new grid l^g + l^c
     change: "visit_softmax_temperatures=[[0, 0.35], [15000, 0.1]] (commit f6de710; the actors draw from the visits at 0.1 in the second half, closer to the greedy search)"
     runs: {0: ../experiments/lunarlander-screen/lunarlander-temp01-seed0, 1: ../experiments/lunarlander-screen/lunarlander-temp01-seed1, 2: ../experiments/lunarlander-screen/lunarlander-temp01-seed2}
+  - name: 20 a step + lr decay + temperature 0.1 from 15,000
+    against: 20 decisions a step + lr decay
+    change: "visit_softmax_temperatures=[[0, 0.35], [15000, 0.1]] eval_episodes=8 (grid-late-greedy/, muzero experiment --variants lg-lc; commit 8b2940f; 8 episodes an evaluation instead of 4)"
+    runs: {0: grid-late-greedy/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-late-greedy/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-late-greedy/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid + wider network
+    against: new grid l^g + l^c
+    change: "hidden=[128] state_dim=16 eval_episodes=8 (grid-wide/, muzero experiment --variants lg-lc; commit 8b2940f)"
+    runs: {0: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed2}
