@@ -160,3 +160,7 @@ rows:
     against: new grid l^g + l^c
     change: "hidden=[128] state_dim=16 eval_episodes=8 (grid-wide/, muzero experiment --variants lg-lc; commit 8b2940f)"
     runs: {0: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid + discount 0.995
+    against: new grid l^g + l^c
+    change: "discount=0.995 eval_episodes=8 (grid-discount0995/, muzero experiment --variants lg-lc; commit 8b2940f; seeds 3-5 have no counterpart in the new grid: six against the preset's six in diagnosis.md)"
+    runs: {0: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed2, 3: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed3, 4: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed4, 5: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed5}
