@@ -150,11 +150,18 @@ def test_the_views_figures_are_the_services_metrics_at_that_moment(running_up) -
 
 
 def test_up_shows_a_progress_bar_and_each_services_health(running_up) -> None:
+    def bar_lines() -> list[tuple[str, ...]]:
+        return re.findall(r"training step:\s+\d+%.*?\| (\d+)/100000 .*?reward=([-\d.]+), learner/s=([\d.]+), "
+                          r"env/s=([\d,]+), games=([\d,]+), lag=(\d+), actors=(\d)/2", running_up.stderr)
+
+    def moving() -> bool:
+        return any(int(b[0]) > 0 and float(b[3].replace(",", "")) > 0 for b in bar_lines())
+
+    # the bar is redrawn from the view's own collect every 2 s, not from the fixture's: on a loaded
+    # machine its read of an actor can come a refresh or two after the fixture saw both playing
+    wait_for(moving, 60, "a bar line with training steps and env steps/s above 0", interval=1.0,
+             problem=lambda: running_up.stderr[-2000:])
     stderr = running_up.stderr
-    bar = re.findall(r"training step:\s+\d+%.*?\| (\d+)/100000 .*?reward=([-\d.]+), learner/s=([\d.]+), "
-                     r"env/s=([\d,]+), games=([\d,]+), lag=(\d+), actors=(\d)/2", stderr)
-    assert bar, stderr[-2000:]
-    assert any(int(b[0]) > 0 and float(b[3].replace(",", "")) > 0 for b in bar)
     for e in running_up.endpoints():  # its first health answer, one line each
         assert re.search(rf"muzero\.up INFO {re.escape(e.name)}: SERVING", stderr), e.name
 
