@@ -212,21 +212,24 @@ def main() -> None:
     parser.add_argument("--checkpoint", type=Path, help="a step_N.pt (default: the run's newest)")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=10_000, help="episode i plays seed SEED + i")
-    parser.add_argument("--simulations", type=int, help="simulations per move (default: the run's)")
+    parser.add_argument("--simulations", type=int,
+                        help="simulations per move (default: the run's evaluations', "
+                             "eval_simulations or else num_simulations)")
     parser.add_argument("--temperature", type=float, default=0.0,
                         help="draw actions from the visits at this temperature (default 0: greedy)")
     args = parser.parse_args()
     config, weights, step = load_weights(args.run_dir, args.checkpoint)
-    if args.simulations is not None:
-        config = config.replace(num_simulations=args.simulations)  # validated as any config
+    simulations = self_play.greedy_simulations(config) if args.simulations is None else args.simulations
+    if simulations < 1:
+        parser.error(f"--simulations must be at least 1, got {simulations}")
     episodes: list[Episode] = []
     visit_counts: list[np.ndarray] = []
     with recorded_envs(episodes), recorded_searches(visit_counts):
         returns = self_play.evaluate(config, weights, args.episodes, args.seed,
-                                     temperature=args.temperature)
+                                     temperature=args.temperature, simulations=simulations)
     assert returns is not None and len(episodes) == len(returns)
     print(json.dumps({"run_dir": str(args.run_dir), "step": step,
-                      "simulations": config.num_simulations, "temperature": args.temperature,
+                      "simulations": simulations, "temperature": args.temperature,
                       **summarise(episodes),
                       "decisions": decision_margins(visit_counts)}))
 

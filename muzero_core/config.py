@@ -110,6 +110,9 @@ class MuZeroConfig:
     # Evaluation and bookkeeping
     eval_interval: int = 250  # training steps between greedy evaluations
     eval_episodes: int = 4
+    # simulations per move of the greedy evaluations (the evaluator's search budget; acting and
+    # reanalysis keep num_simulations); 0: num_simulations
+    eval_simulations: int = 0
     # The reference code's test protocol beside the greedy one: one episode every this many
     # training steps, most-visited action with root noise on (its test worker), into
     # eval_reference.csv; 0: off.
@@ -206,7 +209,7 @@ def _validate(c: MuZeroConfig) -> None:
                  "action_repeat", "observation_history"):
         _check(getattr(c, name) >= 1, name, f"must be at least 1, got {getattr(c, name)}")
     for name in ("max_episode_steps", "pretrain_steps", "min_replay_positions",
-                 "reference_eval_interval", "replay_max_positions"):
+                 "reference_eval_interval", "replay_max_positions", "eval_simulations"):
         _check(getattr(c, name) >= 0, name, f"must be 0 or more, got {getattr(c, name)}")
     _check(len(c.hidden) >= 1 and all(h >= 1 for h in c.hidden), "hidden",
            f"must be a non-empty list of positive sizes, got {list(c.hidden)}")

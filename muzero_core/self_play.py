@@ -150,22 +150,32 @@ def evaluations_due(config: MuZeroConfig, training_step: int) -> list[str]:
 def evaluate_protocol(config: MuZeroConfig, weights: InferenceWeights, training_step: int,
                       protocol: str, stop: threading.Event | None = None) -> list[float] | None:
     """The rewards of one evaluation: eval_episodes greedy episodes, or the reference code's one
-    test episode (most-visited action, root noise on); None if `stop` was set first."""
+    test episode (most-visited action, root noise on, the acting budget as that code had it);
+    None if `stop` was set first."""
     seed = evaluation_seed(config.seed, training_step, protocol)
     if protocol == "reference":
         return evaluate(config, weights, 1, seed, root_noise=True, stop=stop)
-    return evaluate(config, weights, config.eval_episodes, seed, stop=stop)
+    return evaluate(config, weights, config.eval_episodes, seed, stop=stop,
+                    simulations=greedy_simulations(config))
+
+
+def greedy_simulations(config: MuZeroConfig) -> int:
+    """Simulations per move of the greedy evaluations."""
+    return config.eval_simulations or config.num_simulations
 
 
 def evaluate(config: MuZeroConfig, weights: InferenceWeights, episodes: int, seed: int,
              root_noise: bool = False, stop: threading.Event | None = None,
-             temperature: float = 0.0) -> list[float] | None:
+             temperature: float = 0.0, simulations: int | None = None) -> list[float] | None:
     """Total reward of `episodes` episodes playing the most-visited action (or, with a
     `temperature` > 0, an action drawn from the visits as self-play draws it); the root's Dirichlet
     noise only with `root_noise` (the reference code's test worker kept it on). Returns None as
     soon as `stop` is set: a service asked to stop should not play on for a minute of LunarLander
-    episodes whose result nobody will read."""
+    episodes whose result nobody will read. `simulations` replaces num_simulations for this
+    search."""
     params = params_from_config(config)
+    if simulations is not None:
+        params = params._replace(num_simulations=simulations)
     envs = [make_env(config) for _ in range(episodes)]
     obs = np.stack([env.reset(seed=seed + i)[0] for i, env in enumerate(envs)]).astype(np.float32)
     returns = np.zeros(episodes)
