@@ -16,7 +16,7 @@ import numpy as np
 
 from muzero_core import csv_rows
 from muzero_core.config import REFERENCE_EVAL_CSV
-from muzero_core.self_play import evaluate_protocol
+from muzero_core.self_play import evaluate_protocol, greedy_simulations
 from services.context import ServiceContext
 from services.metrics import EvaluatorMetrics
 from services.weights_follower import Snapshot
@@ -81,8 +81,8 @@ class EvaluatorService:
                           if reference_interval else None)
         started = time.perf_counter()
         self.weights.start()
-        log.info("evaluator: %d greedy episodes every %d training steps into %s", c.eval_episodes,
-                 c.eval_interval, self.csv_path)
+        log.info("evaluator: %d greedy episodes every %d training steps, %d simulations a move, "
+                 "into %s", c.eval_episodes, c.eval_interval, greedy_simulations(c), self.csv_path)
         if self.weights.wait_first() is None:
             return
         while not self.stop.is_set():
