@@ -10,12 +10,12 @@ import pytest
 import torch
 
 from muzero_core import self_play
-from muzero_core.config import ConfigError, load_config
+from muzero_core.config import ConfigError, MuZeroConfig, load_config
 from muzero_core.inference import export_weights
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 
 
-def budgets_searched(config, protocol: str, monkeypatch) -> set[int]:
+def budgets_searched(config: MuZeroConfig, protocol: str, monkeypatch: pytest.MonkeyPatch) -> set[int]:
     """The simulations of every search one evaluation makes, read from the visits they return."""
     torch.manual_seed(0)
     weights = export_weights(MuZeroNetwork(NetworkShape.from_config(config, 4, 2)))
@@ -34,7 +34,7 @@ def budgets_searched(config, protocol: str, monkeypatch) -> set[int]:
 
 @pytest.mark.parametrize("eval_simulations, greedy", [(0, 6), (17, 17)])
 def test_greedy_evaluations_search_with_their_own_budget(eval_simulations: int, greedy: int,
-                                                         monkeypatch) -> None:
+                                                         monkeypatch: pytest.MonkeyPatch) -> None:
     config = load_config("cartpole", ["num_simulations=6", f"eval_simulations={eval_simulations}",
                                       "eval_episodes=2", "max_episode_steps=20"])
     assert self_play.greedy_simulations(config) == greedy
