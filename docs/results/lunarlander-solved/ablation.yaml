@@ -168,3 +168,11 @@ rows:
     against: new grid + discount 0.995
     change: "train_steps_per_env_step=0.05 (grid-discount0995-ratio005/, muzero experiment --variants lg-lc; commit 808a6ee, the training code of 8b2940f; the two that came closest, together)"
     runs: {0: grid-discount0995-ratio005/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995-ratio005/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995-ratio005/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: discount 0.995 + 200 simulations for the evaluations
+    against: new grid + discount 0.995
+    change: "eval_simulations=200 (grid-discount0995-eval200/, muzero experiment --variants lg-lc; commit 7f06633; the greedy evaluations search 200 simulations a move, the actors and reanalysis 50: training as in grid-discount0995/)"
+    runs: {0: grid-discount0995-eval200/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995-eval200/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995-eval200/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: discount 0.995, MuZero
+    against: new grid MuZero
+    change: "discount=0.995 eval_episodes=8, both weights 0 (grid-discount0995/, muzero experiment --variants muzero --seeds 3; commit ed5419c, the training code of 8b2940f)"
+    runs: {0: grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed0, 1: grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed1, 2: grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed2}

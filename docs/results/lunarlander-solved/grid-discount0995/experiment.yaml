@@ -1,30 +1,18 @@
 grid: docs/results/lunarlander-solved/grid-discount0995/grid.yaml
-seeds: null
-variants: lg-lc
+seeds: 3
+variants: muzero
 steps: null
 set: []
 runs:
-- variant: lg-lc
-  label: l^g + l^c
+- variant: muzero
+  label: MuZero
   seed: 0
-  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed0
-- variant: lg-lc
-  label: l^g + l^c
+  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed0
+- variant: muzero
+  label: MuZero
   seed: 1
-  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed1
-- variant: lg-lc
-  label: l^g + l^c
+  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed1
+- variant: muzero
+  label: MuZero
   seed: 2
-  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed2
-- variant: lg-lc
-  label: l^g + l^c
-  seed: 3
-  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed3
-- variant: lg-lc
-  label: l^g + l^c
-  seed: 4
-  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed4
-- variant: lg-lc
-  label: l^g + l^c
-  seed: 5
-  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed5
+  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed2
