@@ -6,7 +6,8 @@ the final training step) and resumes interrupted ones from their newest checkpoi
 can be stopped (Ctrl-C) and continued. When the runs end, the seeds' eval.csv files are
 collected into the paper's results layout (see experiments/layout.py) and `muzero report` runs.
 
-    OUT/experiment.yaml                               the grid as resolved
+    OUT/experiment.yaml                               the grid as resolved, each invocation
+    OUT/status.csv                                    each run's state (all invocations)
     OUT/runs/<group>/<env>/lr<weight>/seed<S>/        one `muzero train` run (+ train.log)
     OUT/runs/<group>/<env>/lr<weight>/seed<S>.yaml    the config it was started with
     RESULTS/...                                       the paper's layout (default OUT/results)"""
@@ -14,6 +15,7 @@ collected into the paper's results layout (see experiments/layout.py) and `muzer
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import os
 import shutil
@@ -276,25 +278,50 @@ def collect_results(specs: list[RunSpec], results: Path, curve_file: str = "eval
     return written
 
 
+def _merge_runs(earlier: list[dict[str, Any]], now: list[dict[str, Any]]) -> list[dict[str, Any]]:
+    """An earlier invocation's rows (keyed by run_dir) updated by this one's, new ones appended:
+    a grid run in parts (`--variants muzero` after `--variants lg-lc`) keeps every part's runs."""
+    merged = {str(row["run_dir"]): row for row in earlier}
+    merged.update((str(row["run_dir"]), row) for row in now)
+    return list(merged.values())
+
+
 def _write_plan(out: Path, grid_source: str, specs: list[RunSpec], args: argparse.Namespace) -> None:
+    """experiment.yaml: every invocation's arguments, and every run any of them planned."""
     out.mkdir(parents=True, exist_ok=True)
-    data = {"grid": grid_source, "seeds": args.seeds, "variants": args.variants, "steps": args.steps,
-            "set": list(args.set),
-            "runs": [{"variant": s.variant.name, "label": s.variant.label, "seed": s.seed,
-                      "run_dir": str(s.run_dir)} for s in specs]}
-    (out / "experiment.yaml").write_text(yaml.safe_dump(data, sort_keys=False))
+    path = out / "experiment.yaml"
+    earlier = yaml.safe_load(path.read_text()) if path.is_file() else None
+    earlier = earlier if isinstance(earlier, dict) else {}
+    invocation = {"at": time.strftime("%Y-%m-%dT%H:%M:%S"), "seeds": args.seeds,
+                  "variants": args.variants, "steps": args.steps, "set": list(args.set)}
+    invocations = earlier.get("invocations")
+    if invocations is None and "runs" in earlier:  # written before invocations were kept
+        invocations = [{k: earlier.get(k) for k in ("seeds", "variants", "steps", "set")}]
+    runs = [{"variant": s.variant.name, "label": s.variant.label, "seed": s.seed,
+             "run_dir": str(s.run_dir)} for s in specs]
+    data = {"grid": grid_source, "invocations": [*(invocations or []), invocation],
+            "runs": _merge_runs(earlier.get("runs") or [], runs)}
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+
+
+STATUS_FIELDS = ["variant", "group", "env", "weight", "seed", "status", "run_dir"]
 
 
 def _write_status(out: Path, specs: list[RunSpec], outcome: GridOutcome) -> None:
+    """status.csv: this invocation's runs, and the rows earlier invocations wrote for other runs."""
+    path = out / "status.csv"
+    earlier: list[dict[str, Any]] = []
+    if path.is_file():
+        with open(path, newline="") as f:
+            earlier = [row for row in csv.DictReader(f) if row.get("run_dir")]
     failed = {s.key: why for s, why in outcome.failed}
-    with open(out / "status.csv", "w", newline="") as f:
-        writer = csv_rows.writer(f)
-        writer.writerow(["variant", "group", "env", "weight", "seed", "status", "run_dir"])
-        for s in specs:
-            status = ("failed: " + failed[s.key] if s.key in failed
-                      else "finished" if is_finished(s) else "unfinished")
-            writer.writerow([s.variant.name, s.variant.group, s.env, s.variant.tag, s.seed, status,
-                             s.run_dir])
+    now = [{"variant": s.variant.name, "group": s.variant.group, "env": s.env,
+            "weight": s.variant.tag, "seed": s.seed,
+            "status": ("failed: " + failed[s.key] if s.key in failed
+                       else "finished" if is_finished(s) else "unfinished"),
+            "run_dir": s.run_dir} for s in specs]
+    csv_rows.write_rows(path, STATUS_FIELDS,
+                        ([row.get(name, "") for name in STATUS_FIELDS] for row in _merge_runs(earlier, now)))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -163,6 +163,28 @@ def test_the_report_names_the_code_that_made_its_runs(grid: tuple[Path, Path, di
     assert "| not recorded | 1 |" in report and commit not in report
 
 
+def test_a_grid_run_in_parts_keeps_every_parts_runs_in_its_status_and_plan(
+        grid: tuple[Path, Path, dict], tmp_path: Path) -> None:
+    grid_file, out, _ = grid
+    copy = tmp_path / "out"
+    shutil.copytree(out, copy)
+    # the runs' folders stay under `out` (run_dir is resolved from --out), so point them at the copy
+    for name in ("status.csv", "experiment.yaml"):
+        (copy / name).write_text((copy / name).read_text().replace(str(out), str(copy)))
+    before = {r["run_dir"]: r["status"] for r in rows(copy / "status.csv")}
+    assert len(before) == 4
+    done = muzero("experiment", str(grid_file), "--out", str(copy), "--variants", "muzero",
+                  "--seeds", "1", "--quiet", "--no-report")
+    assert done.returncode == 0, done.stdout + done.stderr
+    assert json.loads(done.stdout.strip().splitlines()[-1])["skipped"] == 1
+    # the l^g + l^c rows, and MuZero's seed 1, are not this invocation's and are kept as they were
+    assert {r["run_dir"]: r["status"] for r in rows(copy / "status.csv")} == before
+    plan = yaml.safe_load((copy / "experiment.yaml").read_text())
+    assert sorted(r["run_dir"] for r in plan["runs"]) == sorted(before)
+    assert [i["variants"] for i in plan["invocations"]][-1] == "muzero"
+    assert len(plan["invocations"]) >= 2
+
+
 def test_rerun_skips_finished_runs_resumes_an_interrupted_one_and_survives_a_crash(
         grid: tuple[Path, Path, dict]) -> None:
     grid_file, out, _ = grid
