@@ -8,8 +8,11 @@ The episodes are played by `muzero_core.self_play.evaluate` itself (the same gre
 run's eval.csv; seeds 10,000 + i as there at step 0): each environment it makes is wrapped to
 record how its episode ended, nothing else changes.
 
-    .venv/bin/python bench/lunarlander_outcomes.py RUN_DIR [--checkpoint PATH] [--episodes 20]
-        [--simulations N] [--temperature T]
+    .venv/bin/python bench/lunarlander_outcomes.py RUN_DIR [--checkpoint PATH [PATH ...]]
+        [--episodes 20] [--simulations N] [--temperature T]
+
+Several `--checkpoint`s are averaged parameter by parameter: what evaluating a weights average
+over those steps would see.
 
 `--simulations` searches with N simulations instead of the run's; `--temperature` draws each
 action from the visit counts at that temperature (self-play's choice, without its root noise)
@@ -162,22 +165,35 @@ def decision_margins(visit_counts: list[np.ndarray]) -> dict[str, Any]:
             "share_within_0.1": round(float((margin <= 0.1).mean()), 3)}
 
 
-def load_weights(run_dir: Path, checkpoint: Path | None) -> tuple[MuZeroConfig, InferenceWeights, int]:
+def load_weights(run_dir: Path, checkpoints: list[Path] | None
+                 ) -> tuple[MuZeroConfig, InferenceWeights, int]:
+    """The run's config and the acting weights of `checkpoints` (default: its newest); several
+    checkpoints are averaged parameter by parameter (as a weights average over them would act)."""
     from muzero_cli.embedded_trainer import load_run_config
 
     config = load_run_config(run_dir)
-    if checkpoint is not None:
+    if checkpoints:
         import torch
 
-        state = torch.load(checkpoint, weights_only=True, map_location="cpu")["learner"]
+        states = [torch.load(path, weights_only=True, map_location="cpu")["learner"]
+                  for path in checkpoints]
     else:
         found = load_latest(run_dir / "checkpoints")
         if found is None:
             raise SystemExit(f"{run_dir}: no checkpoint in checkpoints/")
-        state = found[0]["learner"]
+        states = [found[0]["learner"]]
     obs_dim, actions = self_play.env_spaces(config)
-    network = load_acting_network(state, NetworkShape.from_config(config, obs_dim, actions))
-    return config, export_weights(network), int(state["step"])
+    shape = NetworkShape.from_config(config, obs_dim, actions)
+    networks = [load_acting_network(state, shape) for state in states]
+    network = networks[0]
+    if len(networks) > 1:
+        import torch
+
+        with torch.no_grad():
+            for name, tensor in network.state_dict().items():
+                if tensor.is_floating_point():
+                    tensor.copy_(sum(n.state_dict()[name] for n in networks) / len(networks))
+    return config, export_weights(network), max(int(state["step"]) for state in states)
 
 
 def summarise(episodes: list[Episode]) -> dict[str, Any]:
@@ -209,7 +225,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("run_dir", type=Path, help="a run directory of `muzero train`")
-    parser.add_argument("--checkpoint", type=Path, help="a step_N.pt (default: the run's newest)")
+    parser.add_argument("--checkpoint", type=Path, nargs="+",
+                        help="a step_N.pt (default: the run's newest); several: their weights "
+                             "averaged, parameter by parameter")
     parser.add_argument("--episodes", type=int, default=20)
     parser.add_argument("--seed", type=int, default=10_000, help="episode i plays seed SEED + i")
     parser.add_argument("--simulations", type=int,
@@ -229,6 +247,7 @@ def main() -> None:
                                      temperature=args.temperature, simulations=simulations)
     assert returns is not None and len(episodes) == len(returns)
     print(json.dumps({"run_dir": str(args.run_dir), "step": step,
+                      "checkpoints": [p.name for p in args.checkpoint or []],
                       "simulations": simulations, "temperature": args.temperature,
                       **summarise(episodes),
                       "decisions": decision_margins(visit_counts)}))

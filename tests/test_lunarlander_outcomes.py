@@ -120,3 +120,33 @@ def test_the_summary_says_how_each_outcome_arrived_at_its_first_touch() -> None:
                                      "mean_fall_speed": -0.2, "on_pad": 1}
     assert found[outcomes.LANDED]["at_contact"]["mean_abs_angle"] == pytest.approx(0.02)
     assert "at_contact" not in found[outcomes.TIMED_OUT]
+
+
+def test_several_checkpoints_are_averaged_parameter_by_parameter(tmp_path: Path) -> None:
+    from muzero_core.config import save_config
+
+    config = load_config("lunarlander", ["hidden=[8]", "state_dim=4"])
+    save_config(config, tmp_path / "config.yaml")
+    obs_dim, actions = self_play.env_spaces(config)
+    shape = NetworkShape.from_config(config, obs_dim, actions)
+    paths, networks = [], []
+    for step, seed in ((1000, 1), (2000, 2)):
+        torch.manual_seed(seed)
+        networks.append(MuZeroNetwork(shape))
+        paths.append(tmp_path / f"step_{step}.pt")
+        torch.save({"learner": {"model": networks[-1].state_dict(), "step": step}}, paths[-1])
+    mean = MuZeroNetwork(shape)
+    with torch.no_grad():
+        for name, tensor in mean.state_dict().items():
+            tensor.copy_((networks[0].state_dict()[name] + networks[1].state_dict()[name]) / 2)
+    _, averaged, step = outcomes.load_weights(tmp_path, paths)
+    _, first, _ = outcomes.load_weights(tmp_path, paths[:1])
+    assert step == 2000
+    for got, want in zip(averaged, export_weights(mean)):
+        if isinstance(got, tuple):  # the weight matrices and biases (the rest: sizes)
+            for a, b in zip(got, want):
+                np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-7)
+        else:
+            assert got == want
+    # and the average is neither checkpoint
+    assert not np.allclose(averaged.representation_w[0], first.representation_w[0])
