@@ -176,3 +176,7 @@ rows:
     against: new grid MuZero
     change: "discount=0.995 eval_episodes=8, both weights 0 (grid-discount0995/, muzero experiment --variants muzero --seeds 3; commit ed5419c, the training code of 8b2940f)"
     runs: {0: grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed0, 1: grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed1, 2: grid-discount0995/runs/default/LunarLander-v3/lr0.0/seed2}
+  - name: discount 0.995 + half the search on reanalysis
+    against: new grid + discount 0.995
+    change: "reanalyze_fraction=0.5 (grid-discount0995-reanalyse05/, muzero experiment --variants lg-lc; commit ffe1c12, the training code of 8b2940f; reanalysed positions up to as many as the played ones, for fresher policy targets: their mean age at the end 5,914-6,788 training steps against 8,429-9,439)"
+    runs: {0: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed2}
