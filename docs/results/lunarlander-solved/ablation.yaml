@@ -162,8 +162,8 @@ rows:
     runs: {0: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-wide/runs/hybrid/LunarLander-v3/lr1.0/seed2}
   - name: new grid + discount 0.995
     against: new grid l^g + l^c
-    change: "discount=0.995 eval_episodes=8 (grid-discount0995/, muzero experiment --variants lg-lc; commit 8b2940f; seeds 3-5 have no counterpart in the new grid: six against the preset's six in diagnosis.md)"
-    runs: {0: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed2, 3: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed3, 4: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed4, 5: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed5}
+    change: "discount=0.995 eval_episodes=8 (grid-discount0995/, muzero experiment --variants lg-lc; commit 8b2940f, seeds 6-8 with --seeds 9 in session 19 on ffe1c12, the same training code; seeds 3-8 have no counterpart in the new grid: nine against the preset's six in diagnosis.md, p = 0.68)"
+    runs: {0: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed2, 3: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed3, 4: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed4, 5: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed5, 6: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed6, 7: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed7, 8: grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed8}
   - name: discount 0.995 + 20 decisions a step
     against: new grid + discount 0.995
     change: "train_steps_per_env_step=0.05 (grid-discount0995-ratio005/, muzero experiment --variants lg-lc; commit 808a6ee, the training code of 8b2940f; the two that came closest, together)"

@@ -10,6 +10,9 @@ seeds:
 - 3
 - 4
 - 5
+- 6
+- 7
+- 8
 protocol: greedy
 seeds_planned:
 - 0
@@ -18,6 +21,9 @@ seeds_planned:
 - 3
 - 4
 - 5
+- 6
+- 7
+- 8
 training_steps: 30000
 pretrain_steps: 0
 overrides:
@@ -54,3 +60,18 @@ runs:
   wall_s: 1924.45
   env_steps: 304320
   commit: 171337b13acf09f1287fcf32bb256537e1ddd078
+- seed: 6
+  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed6
+  wall_s: 3370.22
+  env_steps: 303360
+  commit: 1ff7510c7367682ad8a3f445ba6056ea3f9eca2c
+- seed: 7
+  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed7
+  wall_s: 3363.41
+  env_steps: 303712
+  commit: 1ff7510c7367682ad8a3f445ba6056ea3f9eca2c
+- seed: 8
+  run_dir: docs/results/lunarlander-solved/grid-discount0995/runs/hybrid/LunarLander-v3/lr1.0/seed8
+  wall_s: 3364.88
+  env_steps: 304000
+  commit: 1ff7510c7367682ad8a3f445ba6056ea3f9eca2c
