@@ -290,7 +290,12 @@ def _write_plan(out: Path, grid_source: str, specs: list[RunSpec], args: argpars
     """experiment.yaml: every invocation's arguments, and every run any of them planned."""
     out.mkdir(parents=True, exist_ok=True)
     path = out / "experiment.yaml"
-    earlier = yaml.safe_load(path.read_text()) if path.is_file() else None
+    try:
+        earlier = yaml.safe_load(path.read_text()) if path.is_file() else None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{path}: not readable as YAML ({exc}); it lists the runs of earlier "
+                          "invocations of this grid: mend it, or remove it to start the list "
+                          "again (the runs themselves are kept)") from exc
     earlier = earlier if isinstance(earlier, dict) else {}
     invocation = {"at": time.strftime("%Y-%m-%dT%H:%M:%S"), "seeds": args.seeds,
                   "variants": args.variants, "steps": args.steps, "set": list(args.set)}

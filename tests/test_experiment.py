@@ -183,6 +183,10 @@ def test_a_grid_run_in_parts_keeps_every_parts_runs_in_its_status_and_plan(
     assert sorted(r["run_dir"] for r in plan["runs"]) == sorted(before)
     assert [i["variants"] for i in plan["invocations"]][-1] == "muzero"
     assert len(plan["invocations"]) >= 2
+    # a damaged list of earlier runs is named, not silently replaced
+    (copy / "experiment.yaml").write_text("runs: [unclosed\n")
+    broken = muzero("experiment", str(grid_file), "--out", str(copy), "--quiet", "--no-report")
+    assert broken.returncode != 0 and "experiment.yaml: not readable as YAML" in broken.stderr
 
 
 def test_rerun_skips_finished_runs_resumes_an_interrupted_one_and_survives_a_crash(
