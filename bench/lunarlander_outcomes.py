@@ -48,7 +48,7 @@ from muzero_core import self_play
 from muzero_core.checkpoint import load_latest
 from muzero_core.config import MuZeroConfig
 from muzero_core.inference import InferenceWeights, export_weights
-from muzero_core.learner import load_acting_network
+from muzero_core.learner import acting_state, load_acting_network
 from muzero_core.networks import NetworkShape
 from muzero_core.reference_lunarlander import reward_scale
 
@@ -182,17 +182,12 @@ def load_weights(run_dir: Path, checkpoints: list[Path] | None
         if found is None:
             raise SystemExit(f"{run_dir}: no checkpoint in checkpoints/")
         states = [found[0]["learner"]]
+    models = [acting_state(state) for state in states]
+    averaged = {name: sum(m[name] for m in models) / len(models) if value.is_floating_point() else value
+                for name, value in models[0].items()}
     obs_dim, actions = self_play.env_spaces(config)
-    shape = NetworkShape.from_config(config, obs_dim, actions)
-    networks = [load_acting_network(state, shape) for state in states]
-    network = networks[0]
-    if len(networks) > 1:
-        import torch
-
-        with torch.no_grad():
-            for name, tensor in network.state_dict().items():
-                if tensor.is_floating_point():
-                    tensor.copy_(sum(n.state_dict()[name] for n in networks) / len(networks))
+    network = load_acting_network({"model": averaged},
+                                  NetworkShape.from_config(config, obs_dim, actions))
     return config, export_weights(network), max(int(state["step"]) for state in states)
 
 
