@@ -180,3 +180,15 @@ rows:
     against: new grid + discount 0.995
     change: "reanalyze_fraction=0.5 (grid-discount0995-reanalyse05/, muzero experiment --variants lg-lc; commit ffe1c12, the training code of 8b2940f; reanalysed positions up to as many as the played ones, for fresher policy targets: their mean age at the end 5,914-6,788 training steps against 8,429-9,439)"
     runs: {0: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid + importance weights at beta 0.4
+    against: new grid l^g + l^c
+    change: "priority_beta=0.4 eval_episodes=8 (grid-beta04/, muzero experiment --variants lg-lc; commit 6f85a1c, the training code of 8b2940f; with beta 1 the importance weights undo the prioritisation in expectation, at 0.4 the positions with large value errors weigh more; now in the preset)"
+    runs: {0: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid + lr decay
+    against: new grid l^g + l^c
+    change: "lr_decay_rate=0.1 lr_decay_steps=30000 eval_episodes=8 (grid-lrdecay01/, muzero experiment --variants lg-lc; commit 6f85a1c, the training code of 8b2940f; the learning rate decayed to a tenth over the run, without the 20 decisions a step it was tried beside in session 16)"
+    runs: {0: grid-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+  - name: new grid MuZero + importance weights at beta 0.4
+    against: new grid MuZero
+    change: "priority_beta=0.4 eval_episodes=8, both weights 0 (grid-beta04/, muzero experiment --variants muzero; commit f6e87af, the training code of 8b2940f; the preset as it is now)"
+    runs: {0: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed0, 1: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed1, 2: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed2}
