@@ -5,8 +5,8 @@
 # (discount 0.99, 2,000 games, importance weights at beta 0.4) these raised the final 10 % of
 # 30,000 steps on every seed of both variants: l^g + l^c 151.8 +- 39.9 against the paper's
 # settings' 94.8 +- 92.3, MuZero 28.0 +- 107.1 against -50.3 +- 43.8. With all of them (the grid
-# grid-beta04/ there) l^g + l^c ends at 200 or more on each of its 3 seeds (208.9, 221.6, 202.1),
-# and MuZero beside it at 196.3, 221.8, 213.5.
+# grid-beta04/ there) l^g + l^c ends at 200 or more on each of its 6 seeds (208.9, 221.6, 202.1,
+# 236.7, 240.1, 248.2), and MuZero beside it at 196.3, 221.8, 213.5.
 base: paper-lunarlander
 # one decision every 4 frames (their rewards summed): deciding every frame, the lander descended
 # for ~600 moves and a landing paid ~160 (fuel), below 200 even when it landed; with 4 frames it
@@ -39,11 +39,12 @@ discount: 0.99
 # importance weights (N P(i))^-beta of prioritised replay at beta 0.4 (the paper: 1). Positions
 # are drawn in proportion to |v^0 - z|^0.5; with beta 1 the weights undo that in expectation and
 # the gradient is the uniform one, noisier; at 0.4 the positions with large value errors (the
-# touchdowns and crashes) weigh more. l^g + l^c's final 10 %: 208.9, 221.6, 202.1 against 194.1,
-# 189.2, 177.2 at beta 1 (3 seeds; against the six runs at beta 1, 180.4 +- 18.5, p = 0.048
-# uncorrected, not established). Its final checkpoints' values, high above the ground, tell
-# games that will touch down over the pad from those that will not by 31-37 (their returns by
-# 27-59); a beta 1 grid's (with a decaying learning rate) by 8-25 (returns 55-71)
+# touchdowns and crashes) weigh more. l^g + l^c's final 10 % over 6 seeds: 226.3 +- 18.4, every
+# seed at 200 or more, against the six runs at beta 1, 180.4 +- 18.5: p = 0.004 (exact two-sided
+# permutation test; 0.009 after Holm). The final checkpoints' values, high above the ground,
+# tell games that will touch down over the pad from those that will not by 29-37 on five of the
+# six (their returns by 24-59); a beta 1 grid's (with a decaying learning rate) by 8-25 (returns
+# 55-71)
 priority_beta: 0.4
 # 8 greedy episodes an evaluation instead of 4: half the variance the episodes add to the final
 # window's 7 evaluations (with 4, one seed's criterion carried a standard error of ~15-40 from

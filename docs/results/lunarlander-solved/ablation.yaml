@@ -182,8 +182,8 @@ rows:
     runs: {0: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-discount0995-reanalyse05/runs/hybrid/LunarLander-v3/lr1.0/seed2}
   - name: new grid + importance weights at beta 0.4
     against: new grid l^g + l^c
-    change: "priority_beta=0.4 eval_episodes=8 (grid-beta04/, muzero experiment --variants lg-lc; commit 6f85a1c, the training code of 8b2940f; with beta 1 the importance weights undo the prioritisation in expectation, at 0.4 the positions with large value errors weigh more; now in the preset)"
-    runs: {0: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed2}
+    change: "priority_beta=0.4 eval_episodes=8 (grid-beta04/, muzero experiment --variants lg-lc; commit 6f85a1c, the training code of 8b2940f; with beta 1 the importance weights undo the prioritisation in expectation, at 0.4 the positions with large value errors weigh more; now in the preset; seeds 3-5 with --seeds 6, no counterpart in the new grid: six against the preset's six at beta 1 in diagnosis.md, p = 0.004)"
+    runs: {0: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed2, 3: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed3, 4: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed4, 5: grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed5}
   - name: new grid + lr decay
     against: new grid l^g + l^c
     change: "lr_decay_rate=0.1 lr_decay_steps=30000 eval_episodes=8 (grid-lrdecay01/, muzero experiment --variants lg-lc; commit 6f85a1c, the training code of 8b2940f; the learning rate decayed to a tenth over the run, without the 20 decisions a step it was tried beside in session 16)"

@@ -7,11 +7,17 @@ seeds:
 - 0
 - 1
 - 2
+- 3
+- 4
+- 5
 protocol: greedy
 seeds_planned:
 - 0
 - 1
 - 2
+- 3
+- 4
+- 5
 training_steps: 30000
 pretrain_steps: 0
 overrides:
@@ -33,3 +39,18 @@ runs:
   wall_s: 5363.55
   env_steps: 304160
   commit: 6f85a1c00374f8fc86fae346f227298e4d642942
+- seed: 3
+  run_dir: docs/results/lunarlander-solved/grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed3
+  wall_s: 1307.37
+  env_steps: 303936
+  commit: f6e87af07fc0eaa4d44714d2db7185a095ca282b+uncommitted
+- seed: 4
+  run_dir: docs/results/lunarlander-solved/grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed4
+  wall_s: 1318.7
+  env_steps: 303040
+  commit: f6e87af07fc0eaa4d44714d2db7185a095ca282b+uncommitted
+- seed: 5
+  run_dir: docs/results/lunarlander-solved/grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed5
+  wall_s: 1299.43
+  env_steps: 303136
+  commit: f6e87af07fc0eaa4d44714d2db7185a095ca282b+uncommitted
