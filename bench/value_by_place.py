@@ -84,14 +84,15 @@ def position_rows(arrays: dict[str, np.ndarray], network: MuZeroNetwork, discoun
             continue  # a timed-out game's return is cut off: no exact G to compare with
         _, first, length, _, _ = (int(x) for x in meta[index])
         start = first - head
-        observations = arrays["obs"][start:start + length]
+        game_rows = arrays["obs"][start:start + length + 1]  # o_0 .. o_T
+        observations = game_rows[:length]  # the positions, o_T has no action
         returns = discounted_returns(arrays["reward"][start:start + length], discount)
         values = predicted_values(network, observations)
-        contact = first_contact(np.asarray(arrays["obs"][start:start + length + 1]))
+        contact = first_contact(game_rows)
         if contact is None:
             place = "no contact"
         else:
-            on_pad = abs(float(arrays["obs"][start + contact, 0])) < PAD_HALF_WIDTH
+            on_pad = abs(float(game_rows[contact, 0])) < PAD_HALF_WIDTH
             place = "over the pad" if on_pad else "off the pad"
         for t in range(length):
             band = AFTER_CONTACT if contact is not None and t >= contact \

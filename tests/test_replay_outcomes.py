@@ -10,10 +10,10 @@ import numpy as np
 import pytest
 
 from muzero_core.game import GameRecord
-from muzero_core.replay_buffer import ReplayBuffer
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 import replay_outcomes  # noqa: E402
+from replay_window import checkpoint_window  # noqa: E402
 
 
 def game(rewards: list[float], terminated: bool) -> GameRecord:
@@ -25,14 +25,7 @@ def game(rewards: list[float], terminated: bool) -> GameRecord:
 
 
 def window(games: list[GameRecord], max_games: int, tmp_path: Path) -> dict[str, np.ndarray]:
-    buffer = ReplayBuffer(8, 4, max_games, unroll_steps=5, td_steps=10, discount=0.99,
-                          alpha=0.5, beta=1.0)
-    for g in games:
-        buffer.add_game(g)
-    path = tmp_path / "step_7000.npz"
-    np.savez(path, **buffer.state_arrays())  # as the checkpoint writes it
-    with np.load(path, allow_pickle=False) as data:
-        return {k: data[k] for k in data.files}
+    return checkpoint_window(games, max_games, tmp_path)
 
 
 def test_games_are_classed_by_their_final_reward_and_termination(tmp_path: Path) -> None:

@@ -13,10 +13,10 @@ import torch
 
 from muzero_core.game import GameRecord
 from muzero_core.networks import MuZeroNetwork, NetworkShape
-from muzero_core.replay_buffer import ReplayBuffer
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
 import value_by_place  # noqa: E402
+from replay_window import checkpoint_window  # noqa: E402
 
 
 def flight(xs: list[float], heights: list[float], contact_at: int, rewards: list[float],
@@ -33,13 +33,7 @@ def flight(xs: list[float], heights: list[float], contact_at: int, rewards: list
 
 
 def window(games: list[GameRecord], tmp_path: Path) -> dict[str, np.ndarray]:
-    buffer = ReplayBuffer(8, 4, 10, unroll_steps=5, td_steps=10, discount=0.9, alpha=0.5, beta=1.0)
-    for g in games:
-        buffer.add_game(g)
-    path = tmp_path / "step_3000.npz"
-    np.savez(path, **buffer.state_arrays())  # as the checkpoint writes it
-    with np.load(path, allow_pickle=False) as data:
-        return {k: data[k] for k in data.files}
+    return checkpoint_window(games, 10, tmp_path)
 
 
 def test_discounted_returns_run_backwards_from_the_end() -> None:
