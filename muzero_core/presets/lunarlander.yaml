@@ -7,6 +7,9 @@
 # settings' 94.8 +- 92.3, MuZero 28.0 +- 107.1 against -50.3 +- 43.8. With all of them (the grid
 # grid-beta04/ there) l^g + l^c ends at 200 or more on each of its 6 seeds (208.9, 221.6, 202.1,
 # 236.7, 240.1, 248.2), and MuZero beside it at 196.3, 221.8, 213.5.
+# On the reference code's variant (env_variant: reference-deterministic, grid
+# reference-variant-beta04/ there) the final 500 steps read l^g + l^c 273.9 and pre 240.2 in the
+# paper's scale and protocol (3 seeds each; the paper: 100.46 and 104.99).
 base: paper-lunarlander
 # one decision every 4 frames (their rewards summed): deciding every frame, the lander descended
 # for ~600 moves and a landing paid ~160 (fuel), below 200 even when it landed; with 4 frames it
