@@ -24,10 +24,6 @@ def game(rewards: list[float], terminated: bool) -> GameRecord:
                       root_values=np.zeros(t, np.float32), terminated=terminated)
 
 
-def window(games: list[GameRecord], max_games: int, tmp_path: Path) -> dict[str, np.ndarray]:
-    return checkpoint_window(games, max_games, tmp_path)
-
-
 def test_games_are_classed_by_their_final_reward_and_termination(tmp_path: Path) -> None:
     games = [
         game([1.0, -100.0], True),  # evicted: the window keeps the newest 5
@@ -37,11 +33,11 @@ def test_games_are_classed_by_their_final_reward_and_termination(tmp_path: Path)
         game([2.0, 3.0], True),  # terminated without +-100
         game([-2.0, 100.0 - 3.0], True),  # landed
     ]
-    found = replay_outcomes.game_outcomes(window(games, 5, tmp_path))
+    found = replay_outcomes.game_outcomes(checkpoint_window(games, 5, tmp_path))
     assert [g[0] for g in found] == ["landed", "crashed", "timed_out", "other", "landed"]
     assert [g[2] for g in found] == [3, 2, 4, 2, 2]
     assert found[1][1] == pytest.approx(5.0 - 107.0)
-    report = replay_outcomes.window_report(window(games, 5, tmp_path), 1.0, newest=0.4)
+    report = replay_outcomes.window_report(checkpoint_window(games, 5, tmp_path), 1.0, newest=0.4)
     assert report["window"]["games"] == 5 and report["window"]["landed"] == pytest.approx(0.4)
     assert report["newest"] == {"games": 2, "mean_return": pytest.approx((5.0 + 95.0) / 2, abs=0.05),
                                 "landed": 0.5, "crashed": 0.0, "timed_out": 0.0, "other": 0.5}
@@ -49,7 +45,7 @@ def test_games_are_classed_by_their_final_reward_and_termination(tmp_path: Path)
 
 def test_the_reference_variants_third_is_its_scale(tmp_path: Path) -> None:
     third = 1 / 3
-    arrays = window([game([1.0, 100.0 * third], True), game([1.0, -100.0 * third], True)], 5,
+    arrays = checkpoint_window([game([1.0, 100.0 * third], True), game([1.0, -100.0 * third], True)], 5,
                     tmp_path)
     assert [g[0] for g in replay_outcomes.game_outcomes(arrays, third)] == ["landed", "crashed"]
     # on the original scale those +-33.3 are neither

@@ -32,10 +32,6 @@ def flight(xs: list[float], heights: list[float], contact_at: int, rewards: list
                       root_values=np.zeros(t, np.float32), terminated=terminated)
 
 
-def window(games: list[GameRecord], tmp_path: Path) -> dict[str, np.ndarray]:
-    return checkpoint_window(games, 10, tmp_path)
-
-
 def test_discounted_returns_run_backwards_from_the_end() -> None:
     returns = value_by_place.discounted_returns(np.array([1.0, 2.0, 100.0]), 0.5)
     assert returns.tolist() == pytest.approx([1 + 0.5 * 2 + 0.25 * 100, 2 + 0.5 * 100, 100])
@@ -52,7 +48,7 @@ def test_positions_are_grouped_by_height_touchdown_place_and_outcome(tmp_path: P
     ]
     torch.manual_seed(0)
     network = MuZeroNetwork(NetworkShape(8, 4, 6, (16,), 10, 25)).eval()
-    arrays = window(games, tmp_path)
+    arrays = checkpoint_window(games, 10, tmp_path)
     rows = value_by_place.position_rows(arrays, network, 0.9, 1.0, newest=1.0)
     assert len(rows) == 4 + 3
     landed = [r for r in rows if r["game"] == 0]
@@ -80,5 +76,5 @@ def test_positions_are_grouped_by_height_touchdown_place_and_outcome(tmp_path: P
 def test_newest_reads_only_the_newest_games(tmp_path: Path) -> None:
     games = [flight([0.0] * 3, [1.2, 0.1, 0.0], 2, [1.0, 100.0]) for _ in range(4)]
     network = MuZeroNetwork(NetworkShape(8, 4, 6, (16,), 10, 25)).eval()
-    rows = value_by_place.position_rows(window(games, tmp_path), network, 0.9, 1.0, newest=0.5)
+    rows = value_by_place.position_rows(checkpoint_window(games, 10, tmp_path), network, 0.9, 1.0, newest=0.5)
     assert sorted({r["game"] for r in rows}) == [2, 3]
