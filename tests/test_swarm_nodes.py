@@ -176,6 +176,14 @@ class StackView:
         up = {r["metric"]["instance"].rsplit(":", 1)[0] for r in result if r["value"][1] == "1"}
         return up == {self.address(t) for t in self.running("actor")} and len(up) == ACTORS
 
+    def jobs_scraped(self, jobs: tuple[str, ...]) -> bool:
+        """Prometheus scrapes one target of each job, and it is `up`."""
+        try:
+            return all([r["value"][1] for r in self.prometheus(f'up{{job="{job}"}}')] == ["1"]
+                       for job in jobs)
+        except OSError:
+            return False
+
     def env_steps_per_worker(self) -> dict[str, float]:
         node_of = {self.address(t): self.hostnames[t["NodeID"]] for t in self.running("actor")}
         rates: Counter = Counter()
@@ -267,8 +275,11 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     figures["actors per node"] = dict(spread)
     wait_until(view.actors_scraped, 180, "Prometheus scraping the 8 actor tasks through Swarm DNS",
                problem=lambda: json.dumps(view.prometheus('up{job="actor"}')))
-    for job in ON_MANAGER[1:5]:
-        assert [r["value"][1] for r in view.prometheus(f'up{{job="{job}"}}')] == ["1"], job
+    # each job's DNS discovery refreshes on its own 15 s timer: the actors' being scraped says
+    # nothing of the learner's, whose first lookup may have come before its task had a record
+    jobs = ON_MANAGER[1:5]
+    wait_until(lambda: view.jobs_scraped(jobs), 60, f"Prometheus scraping {', '.join(jobs)}, one target each",
+               problem=lambda: json.dumps({job: view.prometheus(f'up{{job="{job}"}}') for job in jobs}))
     measured(timings, "8 actors scraped", deployed)
 
     first_version = wait_until(lambda: training(view)[1], 240, "a weights version")
