@@ -3,6 +3,8 @@ always runs on the CPU from exported weights, so a GPU learner changes nothing d
 
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 import pytest
 import torch
@@ -78,3 +80,29 @@ def test_cuda_learner_matches_the_cpu_one() -> None:
     resumed = Learner(cpu.config, SHAPE, seed=1)
     resumed.load_state_dict({k: v for k, v in gpu.state_dict().items()})
     assert resumed.step == gpu.step
+
+
+def test_a_checkpoint_of_the_per_parameter_optimiser_resumes_on_the_fused_one(monkeypatch) -> None:
+    """Runs saved before the optimiser was fused load and go on with the same update."""
+    import muzero_core.learner as learner_module
+    config = load_config("cartpole", ["unroll_steps=3", "reconstruction_weight=1", "consistency_weight=1"])
+    rb, rng = replay(), np.random.default_rng(1)
+    batches = [rb.sample_batch(16, rng) for _ in range(6)]
+    monkeypatch.setattr(learner_module, "FUSED_ADAM_DEVICES", ())
+    old = Learner(config, SHAPE, seed=0)
+    assert not old.optimizer.defaults["fused"]
+    for batch in batches[:3]:
+        old.train_step(batch)
+    saved = copy.deepcopy(old.state_dict())
+    monkeypatch.undo()
+    resumed = Learner(config, SHAPE, seed=1)
+    assert resumed.optimizer.defaults["fused"]
+    resumed.load_state_dict(saved)
+    for batch in batches[3:]:
+        old.train_step(batch)
+        resumed.train_step(batch)
+    assert resumed.step == old.step == 6
+    for fused, plain in zip(resumed.network.parameters(), old.network.parameters(), strict=True):
+        torch.testing.assert_close(fused, plain, rtol=1e-5, atol=1e-6)
+    moments = resumed.optimizer.state_dict()["state"][0]["exp_avg_sq"]
+    torch.testing.assert_close(moments, old.optimizer.state_dict()["state"][0]["exp_avg_sq"])
