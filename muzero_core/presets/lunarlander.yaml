@@ -6,7 +6,7 @@
 # 30,000 steps on every seed of both variants: l^g + l^c 151.8 +- 39.9 against the paper's
 # settings' 94.8 +- 92.3, MuZero 28.0 +- 107.1 against -50.3 +- 43.8. With all of them (the grid
 # grid-beta04/ there) l^g + l^c ends at 200 or more on each of its 6 seeds (208.9, 221.6, 202.1,
-# 236.7, 240.1, 248.2), and MuZero beside it at 196.3, 221.8, 213.5.
+# 236.7, 240.1, 248.2), and MuZero beside it at 196.3, 221.8, 213.5, 236.9, 50.3, 129.7.
 # On the reference code's variant (env_variant: reference-deterministic, grid
 # reference-variant-beta04/ there) the final 500 steps read l^g + l^c 273.9 and pre 240.2 in the
 # paper's scale and protocol (3 seeds each; the paper: 100.46 and 104.99).

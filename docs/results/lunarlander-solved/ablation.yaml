@@ -190,5 +190,5 @@ rows:
     runs: {0: grid-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed0, 1: grid-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed1, 2: grid-lrdecay01/runs/hybrid/LunarLander-v3/lr1.0/seed2}
   - name: new grid MuZero + importance weights at beta 0.4
     against: new grid MuZero
-    change: "priority_beta=0.4 eval_episodes=8, both weights 0 (grid-beta04/, muzero experiment --variants muzero; commit f6e87af, the training code of 8b2940f; the preset as it is now)"
-    runs: {0: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed0, 1: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed1, 2: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed2}
+    change: "priority_beta=0.4 eval_episodes=8, both weights 0 (grid-beta04/, muzero experiment --variants muzero; commit f6e87af, the training code of 8b2940f; the preset as it is now; seeds 3-5 with --seeds 6 in session 22, commit 6aad089: the learner's Adam fused, the same update to 7e-7; no counterpart in the new grid)"
+    runs: {0: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed0, 1: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed1, 2: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed2, 3: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed3, 4: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed4, 5: grid-beta04/runs/default/LunarLander-v3/lr0.0/seed5}

@@ -15,6 +15,11 @@ invocations:
   variants: lg-lc
   steps: null
   set: []
+- at: '2026-12-21T22:04:03'
+  seeds: 6
+  variants: muzero
+  steps: null
+  set: []
 runs:
 - variant: lg-lc
   label: l^g + l^c
@@ -52,3 +57,15 @@ runs:
   label: l^g + l^c
   seed: 5
   run_dir: docs/results/lunarlander-solved/grid-beta04/runs/hybrid/LunarLander-v3/lr1.0/seed5
+- variant: muzero
+  label: MuZero
+  seed: 3
+  run_dir: docs/results/lunarlander-solved/grid-beta04/runs/default/LunarLander-v3/lr0.0/seed3
+- variant: muzero
+  label: MuZero
+  seed: 4
+  run_dir: docs/results/lunarlander-solved/grid-beta04/runs/default/LunarLander-v3/lr0.0/seed4
+- variant: muzero
+  label: MuZero
+  seed: 5
+  run_dir: docs/results/lunarlander-solved/grid-beta04/runs/default/LunarLander-v3/lr0.0/seed5

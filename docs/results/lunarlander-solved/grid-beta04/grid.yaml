@@ -6,14 +6,16 @@
 # (diagnosis.md: a touchdown off the pad crashes 31 % of the time, over it 5 %); at beta 0.4 the
 # learner weighs them more. 8 episodes an evaluation. These are now the `lunarlander` preset's
 # own settings. LunarLander-v3 as gymnasium ships it, rewards unscaled, 30,000 training steps.
-# Made with (l^g + l^c first, then MuZero, then three more seeds of l^g + l^c; finished runs are
-# skipped)
+# Made with (l^g + l^c first, then MuZero, then three more seeds of l^g + l^c, then of MuZero;
+# finished runs are skipped)
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-beta04/grid.yaml \
 #       --jobs 3 --variants lg-lc --out docs/results/lunarlander-solved/grid-beta04
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-beta04/grid.yaml \
 #       --jobs 3 --variants muzero --out docs/results/lunarlander-solved/grid-beta04
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-beta04/grid.yaml \
 #       --jobs 3 --variants lg-lc --seeds 6 --out docs/results/lunarlander-solved/grid-beta04
+#   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-beta04/grid.yaml \
+#       --jobs 3 --variants muzero --seeds 6 --out docs/results/lunarlander-solved/grid-beta04
 # Format: muzero_cli/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-beta04
 base: lunarlander
