@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 import torch
 
+from muzero_core import learner as learner_module
 from muzero_core.config import ConfigError, load_config
 from muzero_core.game import GameRecord
 from muzero_core.inference import initial_inference
@@ -84,7 +85,6 @@ def test_cuda_learner_matches_the_cpu_one() -> None:
 
 def test_a_checkpoint_of_the_per_parameter_optimiser_resumes_on_the_fused_one(monkeypatch) -> None:
     """Runs saved before the optimiser was fused load and go on with the same update."""
-    import muzero_core.learner as learner_module
     config = load_config("cartpole", ["unroll_steps=3", "reconstruction_weight=1", "consistency_weight=1"])
     rb, rng = replay(), np.random.default_rng(1)
     batches = [rb.sample_batch(16, rng) for _ in range(6)]

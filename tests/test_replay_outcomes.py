@@ -45,8 +45,8 @@ def test_games_are_classed_by_their_final_reward_and_termination(tmp_path: Path)
 
 def test_the_reference_variants_third_is_its_scale(tmp_path: Path) -> None:
     third = 1 / 3
-    arrays = checkpoint_window([game([1.0, 100.0 * third], True), game([1.0, -100.0 * third], True)], 5,
-                    tmp_path)
+    games = [game([1.0, 100.0 * third], True), game([1.0, -100.0 * third], True)]
+    arrays = checkpoint_window(games, 5, tmp_path)
     assert [g[0] for g in replay_outcomes.game_outcomes(arrays, third)] == ["landed", "crashed"]
     # on the original scale those +-33.3 are neither
     assert [g[0] for g in replay_outcomes.game_outcomes(arrays)] == ["other", "other"]
