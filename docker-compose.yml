@@ -2,6 +2,11 @@
 #
 #   docker compose up --build --scale actor=8
 #
+# Replay scales by shards the same way: `--scale replay=2` runs two, each holding a slot of its
+# own in Redis (its games under MUZERO_REDIS_PREFIX-shardI, slot 0 under the prefix itself); the
+# actors push to one each, the learner samples across all, and a restarted replica takes its
+# own slot, and games, back (services/shard_registry.py; deploy/README.md, "Replay shards").
+#
 # Grafana: http://127.0.0.1:3000 (dashboard "MuZero", read-only without logging in; the admin
 # password is GRAFANA_ADMIN_PASSWORD, or one generated at first start and printed to Grafana's
 # log); Prometheus: http://127.0.0.1:9090.
@@ -33,6 +38,11 @@ x-muzero-env: &muzero-env
   MUZERO_REPLAY_ADDRESS: replay:50051
   MUZERO_LEARNER_ADDRESS: learner:50052
   MUZERO_TOKEN: ${MUZERO_TOKEN:-}
+  # every replay replica claims a shard slot in Redis; given the Redis URL and one replay
+  # address, the learner and the actors find the shards there (so every service has the URL: one
+  # with a password in it reaches every container)
+  MUZERO_REDIS_URL: ${MUZERO_REDIS_URL:-redis://redis:6379/0}
+  MUZERO_REDIS_PREFIX: ${MUZERO_REDIS_PREFIX:-muzero}
 
 # a probe is a Python process: on a host whose cores the actors and the learner keep busy it can
 # take well over 8 s to start and answer (every container of the 8-actor test stack went
@@ -68,8 +78,6 @@ services:
       <<: *muzero-env
       MUZERO_GRPC_PORT: "50051"
       MUZERO_METRICS_PORT: "9101"
-      MUZERO_REDIS_URL: ${MUZERO_REDIS_URL:-redis://redis:6379/0}
-      MUZERO_REDIS_PREFIX: ${MUZERO_REDIS_PREFIX:-muzero}
     healthcheck:
       <<: *healthcheck
       test: ["CMD", "muzero", "health", "--address", "127.0.0.1:50051"]

@@ -54,6 +54,7 @@ WORKDIR /src
 COPY pyproject.toml README.md ./
 COPY muzero_core ./muzero_core
 COPY muzero_cli ./muzero_cli
+COPY muzero_research ./muzero_research
 COPY services ./services
 # the pinned dependencies of pyproject.toml; torch==2.13.0 is already there. Byte code compiled
 # now (the image runs read-only as 10001), except torch's Python 3.12-only test files

@@ -8,6 +8,7 @@ service, then drives them from processes of its own (muzero_cli/load_generator.p
   (one per request, as actors do) while a sampler takes batches at full speed; games and
   positions per second acknowledged (in Redis), AddGames and SampleBatch latency, batches per
   second, and the CPU each party used (cores = CPU seconds / wall seconds);
+- ingest_alone: the same rows with no sampler (what one replay takes);
 - learner: the learner service's steps/s fed by replay over gRPC against the same learner on
   in-process batches (same batch, K and losses), and where a replay-fed step's time goes
   (SampleBatch call, decoding, UpdatePriorities, the training step itself);
@@ -195,7 +196,10 @@ def fill(address: str, fingerprint: bytes, games: list[bytes], count: int, timeo
 
 
 def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: list[bytes],
-           positions_per_game: float, actors: int, seconds: float, batch_size: int) -> dict:
+           positions_per_game: float, actors: int, seconds: float, batch_size: int,
+           sampler: bool = True) -> dict:
+    """One row: `actors` simulated actors pushing as fast as acknowledged, beside a learner-like
+    sampler (sampler=False: ingest alone, what one replay takes with nobody sampling)."""
     processes = 1 if actors == 1 else 2  # the machine's cores; more only add contention
     split = [actors // processes + (1 if k < actors % processes else 0) for k in range(processes)]
     address = ",".join(r.address for r in replays)  # actors dealt out over the shards in turn
@@ -203,7 +207,8 @@ def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: li
     jobs: list[tuple[Callable, object]] = [
         (run_actors, ActorLoad(address, fingerprint, games, n, 0.0, gate, seconds, sum(split[:k])))
         for k, n in enumerate(split)]
-    jobs.append((run_sampler, SamplerLoad(address, fingerprint, batch_size, gate, seconds)))
+    if sampler:
+        jobs.append((run_sampler, SamplerLoad(address, fingerprint, batch_size, gate, seconds)))
     cpu = {}
 
     def mark() -> dict[str, float]:
@@ -215,10 +220,10 @@ def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: li
         cpu["end"] = mark()
 
     marker = threading.Thread(target=sample_cpu)
-    results = run_in_processes(jobs, gate, actors + 1, timeout=seconds + 120, on_go=marker.start)
+    results = run_in_processes(jobs, gate, actors + int(sampler), timeout=seconds + 120, on_go=marker.start)
     marker.join()
     actor_results = [r for r in results if "acked_games" in r]
-    sampler = next(r for r in results if "batches" in r)
+    sampled = next((r for r in results if "batches" in r), {"batches": 0, "sample_s": [], "cpu_s": 0.0})
     latencies = [x for r in actor_results for x in r["latencies_s"]]
     acked = sum(r["acked_games"] for r in actor_results)
     return {
@@ -228,10 +233,10 @@ def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: li
         "duplicates": sum(r["duplicates"] for r in actor_results),
         "errors": sum(r["errors"] for r in actor_results),
         "add_games": percentiles_ms(latencies),
-        "sample_batches_per_s": round(sampler["batches"] / seconds, 1),
-        "sample_batch": percentiles_ms(sampler["sample_s"]),
+        "sample_batches_per_s": round(sampled["batches"] / seconds, 1),
+        "sample_batch": percentiles_ms(sampled["sample_s"]),
         "cores": {"load_generator": round(sum(r["cpu_s"] for r in actor_results) / seconds, 2),
-                  "sampler": round(sampler["cpu_s"] / seconds, 2),
+                  "sampler": round(sampled["cpu_s"] / seconds, 2),
                   "replay": round((sum(cpu["end"]["replay"]) - sum(cpu["start"]["replay"])) / seconds, 2),
                   "replay_per_shard": [round((b - a) / seconds, 2) for a, b in
                                        zip(cpu["start"]["replay"], cpu["end"]["replay"])],
@@ -278,6 +283,11 @@ def learner_fed_by_replay(replays: list[Service], overrides: list[str], director
                                             "--out", str(directory)], directory)
     try:
         learner.wait_serving()
+        # timed from 3 s after its first step, not after SERVING: on a loaded machine its start-up
+        # (its batch feeder process's imports included) would otherwise fall into the window
+        deadline = time.monotonic() + 120
+        while learner.metrics().get("muzero_learner_steps_total", 0) < 1 and time.monotonic() < deadline:
+            time.sleep(0.2)
         time.sleep(3.0)  # past the first steps (compilation, first batches)
         first = learner.metrics()["muzero_learner_steps_total"]
         t0 = time.monotonic()
@@ -382,6 +392,10 @@ def run_services_bench(quick: bool = False, actor_counts: tuple[int, ...] = ACTO
                 result["redis"]["bytes_per_position"] * window * positions_per_game / 2**20, 1)
             result["ingest"] = [ingest(replays, redis_pid, fingerprint, games, positions_per_game, n,
                                        seconds, config.batch_size) for n in actor_counts]
+            # what the replay takes with nobody sampling (issue 32's "cheaper games")
+            result["ingest_alone"] = [ingest(replays, redis_pid, fingerprint, games, positions_per_game, n,
+                                             seconds, config.batch_size, sampler=False)
+                                      for n in actor_counts]
             in_process, train_ms = learner_in_process(config, 3.0 if quick else 10.0)
             fed = learner_fed_by_replay(replays, OVERRIDES, directory, 3.0 if quick else 15.0)
             # one learner-like client alone: what each part of a replay-fed step costs

@@ -3,12 +3,17 @@
 Three threads share the two things that move: the replay buffer (under a lock) and the newest
 weights (swapped as one reference). The learner runs in the calling thread (torch, one
 intra-op thread); the actor thread plays and reanalyses (compiled search, GIL released); the
-evaluator thread plays greedy episodes with each weights snapshot it is handed."""
+evaluator thread plays greedy episodes with each weights snapshot it is handed.
+
+With `deterministic` the actor has no thread of its own: acting and learning take turns in the
+calling thread in an order fixed by the rate limiter's counts alone, and checkpoints carry the
+games in progress and every generator, so that a run repeats exactly, resumed or not."""
 
 from __future__ import annotations
 
 import logging
 import queue
+import signal
 import threading
 import time
 from dataclasses import dataclass
@@ -18,6 +23,7 @@ import numpy as np
 import torch
 from tqdm import tqdm
 
+from muzero_cli.interrupts import STOP_SIGNALS
 from muzero_cli.reward_plot import plot_rewards
 from muzero_cli.run_info import RUN_INFO_KEY, write_run_config
 from muzero_core import csv_rows
@@ -30,12 +36,12 @@ from muzero_core.networks import NetworkShape
 from muzero_core.rate_limiter import RateLimiter
 from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
+from muzero_core.schedule import EvaluationSchedule, checkpoint_due
 from muzero_core.search import params_from_config
 from muzero_core.self_play import (
     SelfPlay,
     env_spaces,
     evaluate_protocol,
-    evaluations_due,
     reanalyse,
 )
 
@@ -70,18 +76,25 @@ class EmbeddedTrainer:
         self.config = config
         self.out = out_dir
         self.show_progress = show_progress
-        self.out.mkdir(parents=True, exist_ok=True)
-        self.checkpoints = self.out / "checkpoints"
-        for leftover in remove_temporaries(self.checkpoints):  # of a run killed mid-checkpoint
-            log.info("removed %s, left by an interrupted checkpoint", leftover.name)
+        # the environment and the device first: a mistake in either names its key (ConfigError)
+        # before anything is written
         obs_dim, actions = env_spaces(config)
         self.shape = NetworkShape.from_config(config, obs_dim, actions)
         torch.set_num_threads(1)  # the other core runs the actor
         self.learner = Learner(config, self.shape, config.seed)
+        self.out.mkdir(parents=True, exist_ok=True)
+        self.checkpoints = self.out / "checkpoints"
+        for leftover in remove_temporaries(self.checkpoints):  # of a run killed mid-checkpoint
+            log.info("removed %s, left by an interrupted checkpoint", leftover.name)
         self.replay = ReplayBuffer.from_config(config, obs_dim, actions)
         self.lock = threading.Lock()
         self.start_env_steps = 0
         self.wall_offset = 0.0
+        self.start_limiter: dict[str, float] = {"inserted": 0, "sampled": 0}
+        self.start_budget = (0, 0)
+        self.start_reanalysed_games = 0
+        self.saved_sample_rng: dict | None = None
+        self.saved_actor: dict | None = None  # a deterministic run's games in progress
         write_run_config(config, self.out, resumed=resume)
         if resume:
             self._resume()
@@ -95,10 +108,25 @@ class EmbeddedTrainer:
         self.shared = _Shared(self.learner.export(), self.learner.training_step,
                               env_steps=self.start_env_steps)
         self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
-                                   config.rate_limit_slack, inserted=self.replay.num_positions,
-                                   sampled=0)
+                                   config.rate_limit_slack, **self.start_limiter)
+        # played and reanalysed positions, counted over the whole run (checkpointed with it)
+        self.budget = ReanalysisBudget.from_config(config)
+        self.budget.played, self.budget.reanalysed = self.start_budget
+        self.shared.reanalysed_games = self.start_reanalysed_games
+        self.shared.reanalysis_share = self.budget.share()
+        self.sample_rng = np.random.default_rng(config.seed * 7919 + self.learner.step)
+        if self.saved_sample_rng is not None:
+            self.sample_rng.bit_generator.state = self.saved_sample_rng
+        self.search_params = params_from_config(config)
+        # the deterministic schedule's self-play and reanalysis generator (checkpointed with it)
+        self.actor_in_order: tuple[SelfPlay, np.random.Generator] | None = None
         # (protocol, training step, weights): "greedy" or "reference" (see reference_eval_interval)
         self.eval_requests: queue.Queue[tuple[str, int, InferenceWeights] | None] = queue.Queue()
+        # the evaluator service's rule: a resumed run evaluated (or queued) its step already
+        self.evaluations = EvaluationSchedule(config)
+        if resume and self.learner.step >= config.pretrain_steps and self.learner.step > 0:
+            for protocol in self.evaluations.intervals:
+                self.evaluations.done(protocol, self.learner.step - config.pretrain_steps)
         self.last_eval: float | None = None
         self.best_eval: float | None = None
 
@@ -113,50 +141,87 @@ class EmbeddedTrainer:
         self.wall_offset = float(state["wall_s"])
         if arrays is not None:
             self.replay.load_state_arrays(arrays)
-        log.info("resumed at step %d (%d games in replay)", self.learner.step, self.replay.num_games)
+        if "rate_limiter" in state:
+            limiter = state["rate_limiter"]
+            self.start_limiter = {"inserted": int(limiter["inserted"]),
+                                  "sampled": float(limiter["sampled"])}
+            self.start_budget = (int(state["reanalysis_budget"]["played"]),
+                                 int(state["reanalysis_budget"]["reanalysed"]))
+        else:  # a checkpoint written before the counts were saved: count from what it has
+            self.start_limiter = {"inserted": self.start_env_steps, "sampled": self.learner.step}
+            self.start_budget = (self.start_env_steps, 0)
+            log.warning("checkpoint without rate-limiter counts (written by an older version): "
+                        "counting %d positions inserted (env steps) and %d batches sampled "
+                        "(training steps)", self.start_env_steps, self.learner.step)
+        self.start_reanalysed_games = int(state.get("reanalysed_games", 0))
+        self.saved_sample_rng = state.get("sample_rng")
+        if self.config.deterministic:
+            self.saved_actor = state.get("actor")
+            if self.saved_actor is None:
+                log.warning("the checkpoint holds no games in progress (written without "
+                            "deterministic): self-play starts new games from here")
+        log.info("resumed at step %d (%d games in replay; rate limiter: %g positions inserted, "
+                 "%g batches sampled)", self.learner.step, self.replay.num_games,
+                 self.start_limiter["inserted"], self.start_limiter["sampled"])
 
-    # actor and evaluator threads ------------------------------------------------------------
+    # acting: one move in every environment, then reanalysis within its budget ---------------
+    def _make_actor(self) -> tuple[SelfPlay, np.random.Generator]:
+        """Self-play and the reanalysis generator; a deterministic run resumes them as saved."""
+        c = self.config
+        seed = c.seed * 1000 + self.learner.step + 1
+        play = SelfPlay(c, c.num_envs, seed)
+        rng = np.random.default_rng(seed + 7)
+        if self.saved_actor is not None:
+            play.load_state_dict(self.saved_actor["self_play"])
+            rng.bit_generator.state = self.saved_actor["reanalyse_rng"]
+        return play, rng
+
+    def _act(self, play: SelfPlay, rng: np.random.Generator) -> None:
+        c = self.config
+        weights, step = self.shared.weights, self.shared.training_step
+        games = play.step(weights, step)
+        self.shared.env_steps += c.num_envs
+        if games:
+            with self.lock:
+                for game in games:
+                    self.replay.add_game(game)
+                    self.limiter.inserted += game.length
+                    self.budget.played += game.length
+        if not self.budget.allows():
+            return
+        with self.lock:
+            picked = self.replay.pick_for_reanalysis(step)
+            kept = (self.replay.stored_policies(picked[0]) if picked is not None
+                    and c.reanalyze_targets == "network-value" else None)
+        if picked is None:
+            return
+        game_id, observations = picked
+        policies, values, boot = reanalyse(weights, observations, self.search_params, rng, kept)
+        with self.lock:
+            self.replay.update_targets(game_id, policies, values, boot, step)
+            self.budget.reanalysed += len(observations) - 1
+        self.shared.reanalysed_games += 1
+        self.shared.reanalysis_share = self.budget.share()
+
+    def _may_act(self) -> bool:
+        with self.lock:
+            return self.limiter.insert_block_reason(self.replay.num_positions) is None
+
     def _actor(self) -> None:
         try:
-            c = self.config
-            seed = c.seed * 1000 + self.learner.step + 1
-            play = SelfPlay(c, c.num_envs, seed)
-            params = params_from_config(c)
-            rng = np.random.default_rng(seed + 7)
-            budget = ReanalysisBudget.from_config(c)  # counted from this thread's start
+            play, rng = self._make_actor()
             while not self.shared.stop:
-                with self.lock:
-                    held = self.limiter.insert_block_reason(self.replay.num_positions)
-                if held is not None:
+                if self._may_act():
+                    self._act(play, rng)
+                else:
                     time.sleep(0.001)  # the actor is ahead of the learner: wait for it
-                    continue
-                weights, step = self.shared.weights, self.shared.training_step
-                games = play.step(weights, step)
-                self.shared.env_steps += c.num_envs
-                if games:
-                    with self.lock:
-                        for game in games:
-                            self.replay.add_game(game)
-                            self.limiter.inserted += game.length
-                            budget.played += game.length
-                if budget.allows():
-                    with self.lock:
-                        picked = self.replay.pick_for_reanalysis(step)
-                        kept = (self.replay.stored_policies(picked[0]) if picked is not None
-                                and c.reanalyze_targets == "network-value" else None)
-                    if picked is not None:
-                        game_id, observations = picked
-                        policies, values, boot = reanalyse(weights, observations, params, rng, kept)
-                        with self.lock:
-                            self.replay.update_targets(game_id, policies, values, boot, step)
-                        budget.reanalysed += len(observations) - 1
-                        self.shared.reanalysed_games += 1
-                        self.shared.reanalysis_share = budget.share()
             play.close()
         except BaseException as exc:  # surfaced by the learner loop
             self.shared.error = exc
 
     def _evaluator(self) -> None:
+        """Evaluations never feed back into training: each is a function of its weights and
+        seed alone, so this thread keeps a deterministic run deterministic."""
         try:
             while (request := self.eval_requests.get()) is not None:
                 protocol, training_step, weights = request
@@ -177,72 +242,127 @@ class EmbeddedTrainer:
         except BaseException as exc:
             self.shared.error = exc
 
-    # learner loop ------------------------------------------------------------------------------
+    # learning: one training step when the rate limiter allows it ------------------------------
     def _wall(self) -> float:
         return self.wall_offset + time.perf_counter() - self._t0
 
     def _checkpoint(self) -> None:
-        state = {"learner": self.learner.state_dict(), "env_steps": self.shared.env_steps,
-                 "wall_s": self._wall()}
         with self.lock:
             arrays = self.replay.state_arrays()
+            # what a resumed run needs to keep the actor and the learner in step as before
+            counts = {"rate_limiter": {"inserted": self.limiter.inserted,
+                                       "sampled": self.limiter.sampled},
+                      "reanalysis_budget": {"played": self.budget.played,
+                                            "reanalysed": self.budget.reanalysed},
+                      "reanalysed_games": self.shared.reanalysed_games,
+                      "sample_rng": self.sample_rng.bit_generator.state}
+        if self.actor_in_order is not None:  # between two moves: the games in progress go too
+            play, rng = self.actor_in_order
+            counts["actor"] = {"self_play": play.state_dict(),
+                               "reanalyse_rng": rng.bit_generator.state}
+        state = {"learner": self.learner.state_dict(), "env_steps": self.shared.env_steps,
+                 "wall_s": self._wall(), **counts}
         try:
             save_checkpoint(self.checkpoints, self.learner.step, state, arrays)
         except OSError as exc:  # a full disk: training goes on, the previous checkpoint stays
             log.error("could not write the checkpoint of step %d (%s): training goes on, --resume "
                       "would start from the previous one", self.learner.step, exc)
 
+    def _train(self, bar: tqdm) -> bool:
+        """One training step, with its metrics, evaluations and checkpoint when due; False when
+        the rate limiter (or the minimum size) holds the learner back."""
+        c = self.config
+        with self.lock:
+            held = self.limiter.sample_block_reason(self.replay.num_positions)
+            batch = self.replay.sample_batch(c.batch_size, self.sample_rng) if held is None else None
+            if batch is not None:
+                self.limiter.sampled += 1
+        if batch is None:
+            return False
+        target_age = self.learner.target_age(batch)
+        terms, priorities = self.learner.train_step(batch)
+        if priorities is not None:
+            with self.lock:
+                self.replay.update_priorities(batch.position_ids, priorities)
+        self.shared.weights = self.learner.export()
+        self.shared.training_step = self.learner.training_step
+        step, total = self.learner.step, c.pretrain_steps + c.training_steps
+        self._window_steps += 1
+        if step % LOG_INTERVAL == 0 or step == total:
+            now = time.perf_counter()
+            rate = self._window_steps / max(now - self._window_start, 1e-9)
+            self._window_start, self._window_steps = now, 0
+            self._log_metrics(terms, rate, target_age)
+            bar.update(step - bar.n)
+            bar.set_postfix(reward=self.last_eval, loss=round(terms["total"], 3),
+                            steps_s=round(rate, 1), refresh=False)
+        if step >= c.pretrain_steps:
+            for protocol in self.evaluations.take(step - c.pretrain_steps):
+                self.eval_requests.put((protocol, step - c.pretrain_steps, self.shared.weights))
+        if checkpoint_due(c, step):
+            self._checkpoint()
+        return True
+
+    # the two schedules ------------------------------------------------------------------------
+    def _train_beside_actor(self, total: int, bar: tqdm) -> None:
+        """The default: the actor thread plays while this one trains; the rate limiter alone
+        decides who waits, so the interleaving depends on the machine's timing."""
+        actor = threading.Thread(target=self._actor, name="actor", daemon=True)
+        actor.start()
+        try:
+            while self.learner.step < total:
+                self._raise_thread_error()
+                if not self._train(bar):
+                    time.sleep(0.005)
+        finally:
+            self.shared.stop = True
+            actor.join(timeout=60)
+
+    def _train_in_order(self, total: int, bar: tqdm) -> None:
+        """deterministic: one thread, each turn one move (if the rate limiter lets the actor
+        play) then one training step (if it lets the learner train). Without a rate limit that
+        is one move of the num_envs environments per training step. A stop signal takes effect
+        between two turns, so the checkpoint it writes is one the run passes through."""
+        torch.use_deterministic_algorithms(True)
+        self.actor_in_order = play, rng = self._make_actor()
+        stop_requested: list[int] = []
+        previous = {sig: signal.signal(sig, lambda signum, _: stop_requested.append(signum))
+                    for sig in STOP_SIGNALS}
+        try:
+            while self.learner.step < total:
+                if stop_requested:
+                    raise KeyboardInterrupt
+                self._raise_thread_error()
+                acted = self._may_act()
+                if acted:
+                    self._act(play, rng)
+                if not self._train(bar) and not acted:
+                    raise RuntimeError("the rate limiter holds back both the actor and the "
+                                       "learner (it cannot, unless its counts are corrupt)")
+        finally:
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
+            play.close()
+
     def run(self) -> dict[str, float | None]:
         c = self.config
         total = c.pretrain_steps + c.training_steps
         self._t0 = time.perf_counter()
-        rng = np.random.default_rng(c.seed * 7919 + self.learner.step)
-        actor = threading.Thread(target=self._actor, name="actor", daemon=True)
         evaluator = threading.Thread(target=self._evaluator, name="evaluator", daemon=True)
-        actor.start()
         evaluator.start()
-        log.info("training %s for %d steps (%d pretraining) into %s", c.env_id, total,
-                 c.pretrain_steps, self.out)
+        log.info("training %s for %d steps (%d pretraining) into %s%s", c.env_id, total,
+                 c.pretrain_steps, self.out, " (deterministic)" if c.deterministic else "")
         bar = tqdm(total=total, initial=self.learner.step, disable=not self.show_progress,
                    unit="step", dynamic_ncols=True)
         if not self.learner.pretraining and self.learner.step == c.pretrain_steps:
-            for protocol in evaluations_due(c, 0):
+            for protocol in self.evaluations.take(0):
                 self.eval_requests.put((protocol, 0, self.shared.weights))
-        window_start, window_steps = time.perf_counter(), 0
+        self._window_start, self._window_steps = time.perf_counter(), 0
         try:
-            while self.learner.step < total:
-                self._raise_thread_error()
-                with self.lock:
-                    held = self.limiter.sample_block_reason(self.replay.num_positions)
-                    batch = self.replay.sample_batch(c.batch_size, rng) if held is None else None
-                    if batch is not None:
-                        self.limiter.sampled += 1
-                if batch is None:
-                    time.sleep(0.005)
-                    continue
-                target_age = self.learner.target_age(batch)
-                terms, priorities = self.learner.train_step(batch)
-                if priorities is not None:
-                    with self.lock:
-                        self.replay.update_priorities(batch.position_ids, priorities)
-                self.shared.weights = self.learner.export()
-                self.shared.training_step = self.learner.training_step
-                step = self.learner.step
-                window_steps += 1
-                if step % LOG_INTERVAL == 0 or step == total:
-                    now = time.perf_counter()
-                    rate = window_steps / max(now - window_start, 1e-9)
-                    window_start, window_steps = now, 0
-                    self._log_metrics(terms, rate, target_age)
-                    bar.update(step - bar.n)
-                    bar.set_postfix(reward=self.last_eval, loss=round(terms["total"], 3),
-                                    steps_s=round(rate, 1), refresh=False)
-                if step >= c.pretrain_steps:
-                    for protocol in evaluations_due(c, step - c.pretrain_steps):
-                        self.eval_requests.put((protocol, step - c.pretrain_steps,
-                                                self.shared.weights))
-                if step % c.checkpoint_interval == 0 or step == total:
-                    self._checkpoint()
+            if c.deterministic:
+                self._train_in_order(total, bar)
+            else:
+                self._train_beside_actor(total, bar)
         except KeyboardInterrupt:
             log.warning("interrupted at step %d: writing a checkpoint; --resume %s continues",
                         self.learner.step, self.out)
@@ -252,7 +372,6 @@ class EmbeddedTrainer:
             self.shared.stop = True
             self.eval_requests.put(None)
             bar.close()
-            actor.join(timeout=60)
             evaluator.join()
         self._raise_thread_error()
         plot_rewards(self.out / "eval.csv", self.out / "reward.png", title=f"{c.env_id}")

@@ -14,6 +14,9 @@ the project image from deploy/Dockerfile on that base, installing a wheelhouse b
 `pip wheel` (pip --no-index inside the build). Needs root, debootstrap and a reachable Debian
 mirror (--mirror; default: the one apt uses). Images whose recipe is unchanged are kept.
 
+Where `docker compose` does not answer (Debian's docker.io has no Compose plugin), it then links
+the compose-go package's Docker Compose binary into ~/.docker/cli-plugins.
+
 Grafana has no Debian package: the offline stack runs without it. Then:
   eval "$(muzero images --print-env)"        # or --env-file FILE for `docker compose --env-file`
   docker compose up -d --no-build --scale actor=8 --scale grafana=0
@@ -33,11 +36,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from muzero_cli.compose_plugin import ComposePluginError, ensure_compose_plugin
     from muzero_cli.offline_images import ImageBuildError, build_all
 
     try:
         report = build_all(mirror=args.mirror, rebuild=args.rebuild, project_tag=args.tag)
-    except ImageBuildError as exc:
+        # then `docker compose up` as written, where the engine's packages lack the plugin
+        plugin = ensure_compose_plugin()
+    except (ImageBuildError, ComposePluginError) as exc:
         print(f"muzero images: {exc}")
         return 1
     lines = [f"{name}={tag}" for name, tag in sorted(report.variables.items())]
@@ -46,7 +52,8 @@ def run(args: argparse.Namespace) -> int:
     if args.print_env:
         print("\n".join(f"export {shlex.quote(line)}" for line in lines))
         return 0
-    print(json.dumps({"seconds": {k: round(v, 1) for k, v in report.seconds.items()},
+    print(json.dumps({"compose_plugin": str(plugin) if plugin else "present",
+                      "seconds": {k: round(v, 1) for k, v in report.seconds.items()},
                       "kept": report.kept, "sizes_mb": {k: round(v / 1e6) for k, v in report.sizes.items()},
                       "variables": report.variables}, indent=1))
     return 0

@@ -38,6 +38,8 @@ def _train(args: argparse.Namespace) -> int:
             overrides.append(f"training_steps={args.steps}")
         if args.seed is not None:
             overrides.append(f"seed={args.seed}")
+        if args.deterministic:
+            overrides.append("deterministic=true")
         config = load_config(args.config, overrides)
         out = Path(args.out) if args.out else Path("runs") / f"{Path(args.config).stem}-seed{config.seed}"
         if (out / "config.yaml").is_file():  # a fresh start would overwrite that run's curves
@@ -100,8 +102,13 @@ def build_parser() -> argparse.ArgumentParser:
     train.add_argument("--seed", type=int, help="random seed (config key seed)")
     train.add_argument("--out", help="output directory (default runs/<preset>-seed<seed>)")
     train.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
-                       help="override a config key; repeatable, values read as YAML")
+                       help="override a config key; repeatable, values read as YAML (every key, "
+                       "its section, default and meaning: `muzero config`)")
     train.add_argument("--resume", metavar="DIR", help="continue a stopped run from its last checkpoint")
+    train.add_argument("--deterministic", action="store_true",
+                       help="exact reruns: acting, reanalysis and learning in one thread in a "
+                       "fixed order (config key deterministic); the same seed gives the same "
+                       "eval.csv and metrics.csv, resumed or not; slower")
     train.add_argument("--quiet", action="store_true", help="no progress bar")
     train.set_defaults(func=_train)
 
@@ -144,10 +151,10 @@ def build_parser() -> argparse.ArgumentParser:
     up.add_argument("config", help=f"a preset ({', '.join(PRESETS)}) or a YAML file")
     up.add_argument("--actors", type=int, default=2, help="number of actor processes (default 2)")
     up.add_argument("--redis-url", default=None,
-                    help="replay's Redis; it must answer within 3 s. Default: the one at "
-                    "redis://127.0.0.1:6379/0 (or $MUZERO_DEFAULT_REDIS_URL) when it answers, else "
-                    "a redis-server started for the run (append-only file in OUT/redis/, found "
-                    "again when the run resumes)")
+                    help="the Redis to use; it must answer within 3 s (default: a redis-server "
+                    "started for the run, append-only file and password in OUT/redis/, found again "
+                    "by a run resumed from the folder; a machine-wide Redis is used only when "
+                    "named here)")
     up.add_argument("--redis-prefix", default="muzero", help="key prefix of this run in Redis")
     up.add_argument("--replay-shards", type=int, default=1,
                     help="replay processes (default 1): each actor pushes to one by its name's hash, "
@@ -167,13 +174,10 @@ def build_parser() -> argparse.ArgumentParser:
     health.add_argument("--tls-ca", default=None, help="PEM certificates to trust when the service uses TLS")
     health.set_defaults(func=_health)
 
-    from muzero_cli import (
-        diagnose_command,
-        experiment_command,
-        images_command,
-        report_command,
-        status_command,
-    )
+    from muzero_cli import config_command, images_command, status_command
+
+    # the research tooling lives apart (muzero_research/); these three commands reach it
+    from muzero_research import diagnose_command, experiment_command, report_command
 
     status = sub.add_parser(
         "status", help="health and rates of every service of a running system, as a table",
@@ -209,6 +213,12 @@ def build_parser() -> argparse.ArgumentParser:
         description=images_command.DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
     images_command.add_arguments(images)
     images.set_defaults(func=images_command.run)
+
+    config = sub.add_parser(
+        "config", help="every config key by section, with its value and what it does",
+        description=config_command.DESCRIPTION, formatter_class=argparse.RawDescriptionHelpFormatter)
+    config_command.add_arguments(config)
+    config.set_defaults(func=config_command.run)
     return parser
 
 

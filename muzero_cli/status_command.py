@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 from dataclasses import asdict
 from pathlib import Path
@@ -11,6 +12,7 @@ from muzero_core.config import ConfigError
 from services.system_view import (
     HEALTHY,
     SERVICES_FILE,
+    ServiceState,
     collect,
     collect_through_prometheus,
     figures,
@@ -43,6 +45,22 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--json", action="store_true", help="print the figures and services as JSON")
 
 
+def with_shard_names(states: list[ServiceState]) -> list[ServiceState]:
+    """A replay found through Prometheus (`replay@ADDRESS`) named by the shard slot it holds
+    (services/shard_registry.py), `replay-shard1@ADDRESS`: the replicas of a scaled replay are
+    otherwise only addresses. Slot 0 keeps `replay@` (it is what one replay always was, its
+    games under the run's own prefix), named services (`muzero up`'s, --address) their names."""
+    named = []
+    for state in states:
+        slot = state.value("muzero_replay_shard_slot") or 0
+        if state.endpoint.kind == "replay" and slot > 0 and state.endpoint.name.startswith("replay@"):
+            kind_part, at, where = state.endpoint.name.partition("@")
+            name = f"{kind_part}-shard{int(slot)}{at}{where}"
+            state = dataclasses.replace(state, endpoint=dataclasses.replace(state.endpoint, name=name))
+        named.append(state)
+    return named
+
+
 def run(args: argparse.Namespace) -> int:
     try:
         if args.prometheus:
@@ -54,6 +72,7 @@ def run(args: argparse.Namespace) -> int:
                 endpoints = [parse_address(spec) for spec in args.address]
             tls_ca = Path(args.tls_ca).read_bytes() if args.tls_ca else None
             states = collect(endpoints, args.timeout, tls_ca)
+        states = with_shard_names(states)
     except (ValueError, FileNotFoundError) as exc:
         raise ConfigError(str(exc)) from exc
     except OSError as exc:

@@ -6,7 +6,14 @@ over all actors, replay size, weights lag), one log line whenever a service's he
 `reward.png` redrawn after each evaluation, `services.json` for `muzero status --out DIR`.
 A service that exits is restarted (services/launcher.py: same ports and log, exponential
 backoff), the run's own redis-server too. It ends when the evaluator has scored the last training
-step, on Ctrl-C or SIGTERM, or (exit code 1) when one service crashes 5 times within 60 s.
+step, on Ctrl-C, SIGTERM or SIGHUP (a closed terminal), or (exit code 1) when one service crashes
+5 times within 60 s. Killed outright (SIGKILL), it takes its processes with it: each gets SIGTERM
+from the kernel (services/parent_death.py) and exits within seconds.
+
+One `muzero up` per folder: it locks OUT/up.lock and every process it starts holds the lock too,
+so a second one on the folder waits for the last of them to end (a killed run's, seconds) and
+refuses if it does not (exit 2). Its Redis prefix is claimed for the run (services/run_claim.py):
+a prefix another run holds is refused (exit 2), never shared.
 Actors stop first and push their finished games (bounded), and the last lines say what each
 actor pushed, over all its starts, and what it dropped. The games in Redis are then saved
 beside the newest checkpoint, so `muzero diagnose` reads the folder like a `muzero train` one."""
@@ -20,6 +27,7 @@ import time
 from dataclasses import dataclass
 from pathlib import Path
 
+import redis
 from tqdm import tqdm
 from tqdm.contrib.logging import logging_redirect_tqdm
 
@@ -27,6 +35,7 @@ from muzero_cli.replay_export import export_replay
 from muzero_cli.reward_plot import plot_rewards
 from muzero_cli.run_info import write_run_config
 from muzero_core.config import MuZeroConfig, load_config
+from services.folder_lock import FolderLock, FolderLocked
 from services.launcher import (
     ACTOR_SUMMARY,
     CrashLoop,
@@ -35,6 +44,8 @@ from services.launcher import (
     RedisNotAvailable,
     choose_redis,
 )
+from services.local_redis import LocalRedis
+from services.run_claim import RunConflict, claim_prefixes, run_id_of
 from services.system_view import (
     SERVICES_FILE,
     UNREACHABLE,
@@ -51,6 +62,10 @@ from services.system_view import (
 log = logging.getLogger("muzero.up")
 
 REFRESH_S = 2.0
+RUN_LOCK = "up.lock"
+# how long a second `muzero up` on a folder waits for the first's processes to end: a killed
+# run's services exit within serve.ORPHAN_EXIT_S of their SIGTERM, its redis-server at once
+RUN_LOCK_WAIT_S = 30.0
 STARTUP_GRACE_S = 120.0  # a service not answering yet is only reported after this long
 
 
@@ -135,24 +150,49 @@ class LiveView:
         self.bar.close()
 
 
+def claim_run(stack: LocalStack, out: Path, own_redis: LocalRedis | None) -> None:
+    """Claims the stack's prefixes in its Redis for this folder's run (RunConflict if another
+    run holds one)."""
+    client = redis.Redis.from_url(stack.redis_url, socket_connect_timeout=5, socket_timeout=5)
+    try:
+        claim_prefixes(client, [prefix for _, prefix in stack.shards()], run_id_of(out), out,
+                       stack.redis_url.split("@")[-1], own_redis is not None)
+    finally:
+        client.close()
+
+
 def run_up(preset: str, actors: int, out: Path, redis_url: str | None, redis_prefix: str,
            overrides: list[str], show_progress: bool = True, replay_shards: int = 1) -> int:
     config = load_config(preset, overrides)  # fail here, with the key named, not in five logs
+    if replay_shards < 1:
+        log.error("--replay-shards must be 1 or more, got %d", replay_shards)
+        return 2
+    lock = FolderLock(out / RUN_LOCK)
+    try:  # held until this process and every one it starts (redis-server included) have ended
+        lock.acquire(RUN_LOCK_WAIT_S, f"another `muzero up` on {out} (or a process it started)")
+    except FolderLocked as exc:
+        log.error("%s", exc)
+        return 2
+    assert lock.fd is not None
     try:
-        redis_url, own_redis = choose_redis(redis_url, out)
+        redis_url, own_redis = choose_redis(redis_url, out, inherit_fds=(lock.fd,))
     except RedisNotAvailable as exc:
         log.error("%s", exc)
         return 2
     out.mkdir(parents=True, exist_ok=True)
     write_run_config(config, out, resumed=(out / "checkpoints").is_dir())
-    if replay_shards < 1:
-        log.error("--replay-shards must be 1 or more, got %d", replay_shards)
-        return 2
     stack = LocalStack(preset, actors, out, redis_url, redis_prefix, overrides, redis=own_redis,
-                       replay_shards=replay_shards)
+                       replay_shards=replay_shards, inherit_fds=(lock.fd,))
+    try:
+        claim_run(stack, out, own_redis)
+    except (RunConflict, redis.RedisError) as exc:
+        log.error("%s", exc)
+        if own_redis is not None:
+            own_redis.stop()
+        return 2
     stop = threading.Event()
-    signal.signal(signal.SIGTERM, lambda *_: stop.set())
-    signal.signal(signal.SIGINT, lambda *_: stop.set())
+    for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP):  # SIGHUP: the terminal closed
+        signal.signal(sig, lambda *_: stop.set())
     stack.start()
     endpoints = [endpoint_of(x) for x in stack.launched]
     write_endpoints(out / SERVICES_FILE, endpoints,

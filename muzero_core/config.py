@@ -30,95 +30,136 @@ class ConfigError(ValueError):
     """A config key is unknown, or its value has the wrong type or range."""
 
 
+# Every key belongs to one section. A config file may give its keys flat or under their
+# section's name (`agent: {discount: 0.99}`); a run's config.yaml is written flat.
+SECTIONS = {
+    "environment": "what is played",
+    "agent": "the algorithm: networks, search, losses, replay, reanalysis",
+    "run": "one run's length, evaluation, checkpoints, seed and machine",
+    "experimental": "tried and kept for study: no preset uses them (screened without a gain)",
+}
+
+
+def key(default: Any, section: str, help_text: str) -> Any:
+    """A config field with its section and a one-line help (`muzero config` lists them)."""
+    assert section in SECTIONS, section
+    return dataclasses.field(default=default, metadata={"section": section, "help": help_text})
+
+
 @dataclass(frozen=True)
 class MuZeroConfig:
     # Environment
-    env_id: str = "CartPole-v1"
-    max_episode_steps: int = 0  # 0: the environment's own time limit
+    env_id: str = key(
+        "CartPole-v1", "environment",
+        "the gymnasium environment (vector observations, discrete actions)")
+    max_episode_steps: int = key(0, "environment", "time limit in frames; 0: the environment's own")
     # "": env_id as gymnasium registers it. "reference-deterministic": the paper's reference
     # LunarLander (fixed terrain, no engine noise, random initial push, rewards x 1/3, 700 moves;
     # rewards in eval.csv are on that 1/3 scale); needs env_id LunarLander-v3
-    env_variant: str = ""
+    env_variant: str = key(
+        "", "environment",
+        "'' or reference-deterministic: the reference code's LunarLander")
     # frames each decision's action is played for, rewards summed (1: every frame; the time
     # limit still counts frames; env steps, games and the discount count decisions)
-    action_repeat: int = 1
+    action_repeat: int = key(1, "environment", "frames each decision is played for, rewards summed")
     # decisions each observation shows, each with the one-hot of the action that led to it,
     # newest last (1: the current observation only, the paper's)
-    observation_history: int = 1
+    observation_history: int = key(
+        1, "experimental",
+        "decisions each observation shows, with their actions (1: the paper's)")
     # Networks (MLPs for vector observations)
-    state_dim: int = 8
-    hidden: tuple[int, ...] = (16,)
-    reward_support_size: int = 5  # bins -n..n in the transformed space
-    value_support_size: int = 20
-    max_abs_return: float = 334.0  # the largest |value| the value support must represent
+    state_dim: int = key(8, "agent", "size of the hidden state s")
+    hidden: tuple[int, ...] = key((16,), "agent", "hidden layer sizes of every MLP (h, g, f, h^-1)")
+    reward_support_size: int = key(5, "agent", "bins per side of the categorical reward (transformed space)")
+    value_support_size: int = key(20, "agent", "bins per side of the categorical value (transformed space)")
+    max_abs_return: float = key(334.0, "agent", "largest |value| the value support must represent")
     # Search
-    num_simulations: int = 50
-    discount: float = 0.997
-    pb_c_init: float = 1.25
-    pb_c_base: float = 19652.0
-    dirichlet_alpha: float = 0.25
-    exploration_fraction: float = 0.25
+    num_simulations: int = key(50, "agent", "MCTS simulations per move (acting and reanalysis)")
+    discount: float = key(0.997, "agent", "discount per decision")
+    pb_c_init: float = key(1.25, "agent", "pUCT c1")
+    pb_c_base: float = key(19652.0, "agent", "pUCT c2")
+    dirichlet_alpha: float = key(0.25, "agent", "root noise Dirichlet alpha")
+    exploration_fraction: float = key(0.25, "agent", "share of root noise in the root prior")
     # visit-count temperature: [[from_training_step, temperature], ...]
-    visit_softmax_temperatures: tuple[tuple[int, float], ...] = ((0, 1.0), (5000, 0.5), (7500, 0.25))
+    visit_softmax_temperatures: tuple[tuple[int, float], ...] = key(
+        ((0, 1.0), (5000, 0.5), (7500, 0.25)), "agent",
+        "[[from_training_step, temperature], ...] for acting")
     # Training
-    training_steps: int = 10000
-    batch_size: int = 128
-    unroll_steps: int = 10
-    td_steps: int = 50
-    lr_init: float = 0.02
-    lr_decay_rate: float = 0.9  # lr = lr_init * lr_decay_rate ** (step / lr_decay_steps)
-    lr_decay_steps: int = 1000
-    weight_decay: float = 1e-4
-    value_loss_weight: float = 1.0
+    training_steps: int = key(10000, "run", "training steps of the full loss (after pretraining)")
+    batch_size: int = key(128, "agent", "windows per training step")
+    unroll_steps: int = key(10, "agent", "K: dynamics steps unrolled in training")
+    td_steps: int = key(50, "agent", "n of the n-step value targets")
+    lr_init: float = key(0.02, "agent", "initial learning rate (Adam)")
+    lr_decay_rate: float = key(0.9, "agent", "lr = lr_init * lr_decay_rate ** (step / lr_decay_steps)")
+    lr_decay_steps: int = key(1000, "agent", "steps over which the learning rate decays by lr_decay_rate")
+    weight_decay: float = key(1e-4, "agent", "L2 weight decay")
+    value_loss_weight: float = key(1.0, "agent", "weight of the value loss")
     # where the value targets' bootstrap v_{t+n} comes from: 0, the values stored with each game
     # (its search's root values, as old as the weights that played or last reanalysed it); N > 0,
     # a target network's value of o_{t+n}, computed when the batch is drawn, the target network
     # being the learner's weights copied every N steps (MuZero Reanalyze, EfficientZero)
-    target_network_interval: int = 0
+    target_network_interval: int = key(
+        0, "agent",
+        "value bootstraps from a target network copied every N steps; 0: stored values")
     # clip the gradient's global L2 norm to this before each step (EfficientZero and LightZero
     # clip; the paper's code did not); 0: no clipping
-    max_grad_norm: float = 0.0
+    max_grad_norm: float = key(
+        0.0, "experimental",
+        "clip the gradient's global L2 norm to this; 0: no clipping")
     # the actors, reanalysis and the evaluator play with an exponential moving average of the
     # learner's weights, this decay per optimiser step (warmed up as min(decay, (1 + t) / (10 + t)));
     # 0: with the learner's own weights, as the paper
-    weights_average_decay: float = 0.0
+    weights_average_decay: float = key(
+        0.0, "experimental",
+        "act with an EMA of the weights at this decay; 0: the learner's own")
     # where the learner's network, optimiser and batches live: auto (cuda when available), cpu,
     # cuda, cuda:N. The search always runs on the CPU (compiled), with weights copied there.
-    device: str = "auto"
+    device: str = key("auto", "run", "the learner's torch device: auto, cpu, cuda, cuda:N")
     # The paper's variants
-    reconstruction_weight: float = 0.0  # w_g
-    consistency_weight: float = 0.0  # w_c
-    pretrain_steps: int = 0  # steps of w_g l^g + w_c l^c only, before the full loss
+    reconstruction_weight: float = key(0.0, "agent", "w_g, the weight of the reconstruction loss l^g")
+    consistency_weight: float = key(0.0, "agent", "w_c, the weight of the consistency loss l^c")
+    pretrain_steps: int = key(0, "agent", "steps of w_g l^g + w_c l^c alone before the full loss")
     # Replay
-    replay_buffer_size: int = 500  # games
+    replay_buffer_size: int = key(500, "agent", "games replay keeps (first in, first out)")
     # a cap on the positions (steps) replay keeps: the oldest games go while the stored ones hold
     # more, so memory is bounded whatever the games' length; 0: no cap beyond the game window
-    replay_max_positions: int = 0
-    priority_alpha: float = 0.5
-    priority_beta: float = 1.0
-    min_replay_positions: int = 1000  # no training below this many stored positions
+    replay_max_positions: int = key(0, "agent", "positions replay keeps at most; 0: no cap beyond the games")
+    priority_alpha: float = key(0.5, "agent", "prioritised replay: priority = |v - z| ** alpha")
+    priority_beta: float = key(1.0, "agent", "prioritised replay: importance weights (N P(i)) ** -beta")
+    min_replay_positions: int = key(1000, "agent", "no training below this many stored positions")
     # Self-play and reanalysis
-    num_envs: int = 32
-    train_steps_per_env_step: float = 0.0  # rate limit: training steps per env step; 0: none
-    rate_limit_slack: float = 100.0  # training steps either side may run ahead of that ratio
-    reanalyze: bool = True
-    reanalyze_fraction: float = 0.25  # share of search batches spent refreshing stored games
+    num_envs: int = key(32, "run", "environments each actor steps together (one batched search)")
+    train_steps_per_env_step: float = key(
+        0.0, "agent",
+        "rate limit: training steps per environment step; 0: none")
+    rate_limit_slack: float = key(100.0, "agent", "training steps either side may run ahead of that ratio")
+    reanalyze: bool = key(True, "agent", "refresh stored games' targets with newer weights")
+    reanalyze_fraction: float = key(0.25, "agent", "share of searched positions spent on reanalysis")
     # what a refresh recomputes: "search", a fresh search's policy and value (MuZero Reanalyze);
     # "network-value", the reference code's: only the values, the network's value of each stored
     # observation (no search), the stored policies kept
-    reanalyze_targets: str = "search"
+    reanalyze_targets: str = key(
+        "search", "agent",
+        "search (policy and value) or network-value (values only)")
     # Evaluation and bookkeeping
-    eval_interval: int = 250  # training steps between greedy evaluations
-    eval_episodes: int = 4
+    eval_interval: int = key(250, "run", "training steps between greedy evaluations")
+    eval_episodes: int = key(4, "run", "greedy episodes per evaluation")
     # simulations per move of the greedy evaluations (the evaluator's search budget; acting and
     # reanalysis keep num_simulations); 0: num_simulations
-    eval_simulations: int = 0
+    eval_simulations: int = key(
+        0, "experimental",
+        "simulations per move of the greedy evaluations; 0: num_simulations")
     # The reference code's test protocol beside the greedy one: one episode every this many
     # training steps, most-visited action with root noise on (its test worker), into
     # eval_reference.csv; 0: off.
-    reference_eval_interval: int = 0
-    checkpoint_interval: int = 1000
-    seed: int = 0
+    reference_eval_interval: int = key(0, "run", "the reference code's test episode every N steps; 0: off")
+    checkpoint_interval: int = key(1000, "run", "training steps between checkpoints")
+    seed: int = key(0, "run", "random seed")
+    # `muzero train` only: acting, reanalysis and learning take turns in one thread in a fixed
+    # order, torch's deterministic kernels, checkpoints carry the games in progress: the same
+    # seed on the same machine gives the same eval.csv and metrics.csv, resumed or not (slower:
+    # the actor no longer plays beside the learner)
+    deterministic: bool = key(False, "run", "muzero train: one thread, fixed order: runs repeat exactly")
 
     def __post_init__(self) -> None:
         _validate(self)
@@ -254,9 +295,33 @@ def _validate(c: MuZeroConfig) -> None:
            f"max_abs_return={c.max_abs_return} (needs {math.ceil(needed)})")
 
 
+def section_of(name: str) -> str:
+    return FIELDS[name].metadata["section"]
+
+
+def flatten_sections(values: dict[str, Any]) -> dict[str, Any]:
+    """Keys given under their section's name, lifted to the top level; a key under another
+    section's name is an error naming both."""
+    flat: dict[str, Any] = {}
+    for name, value in values.items():
+        if name not in SECTIONS:
+            flat[name] = value
+            continue
+        if not isinstance(value, dict):
+            raise ConfigError(f"config section '{name}': expected a mapping of key: value, got {value!r}")
+        for inner, inner_value in value.items():
+            if inner in FIELDS and section_of(inner) != name:
+                raise ConfigError(f"config key '{inner}' belongs to section '{section_of(inner)}', "
+                                  f"not '{name}'")
+            if inner in flat or inner in values:
+                raise ConfigError(f"config key '{inner}' is given twice")
+            flat[inner] = inner_value
+    return flat
+
+
 def from_dict(values: dict[str, Any]) -> MuZeroConfig:
     kwargs = {}
-    for name, value in values.items():
+    for name, value in flatten_sections(values).items():
         if name not in FIELDS:
             close = difflib.get_close_matches(name, FIELDS, n=1)
             hint = f" (did you mean '{close[0]}'?)" if close else ""
@@ -290,6 +355,7 @@ def _preset_values(name: str) -> dict[str, Any]:
     text = resources.files("muzero_core.presets").joinpath(f"{name}.yaml").read_text()
     values = yaml.safe_load(text)
     base = values.pop("base", None)
+    values = flatten_sections(values)
     return {**_preset_values(base), **values} if base else values
 
 
@@ -302,7 +368,7 @@ def load_config(source: str, overrides: list[str] | tuple[str, ...] = ()) -> MuZ
         path = Path(source)
         if not path.is_file():
             raise ConfigError(f"'{source}' is neither a preset ({', '.join(PRESETS)}) nor a file")
-        values = read_yaml(path)
+        values = flatten_sections(read_yaml(path))
     for text in overrides:
         key, value = parse_override(text)
         values[key] = value
@@ -317,4 +383,4 @@ def save_config(config: MuZeroConfig, path: Path, extra: dict[str, Any] | None =
 
 
 __all__ = ["MuZeroConfig", "ConfigError", "load_config", "from_dict", "save_config",
-           "parse_override", "PRESETS"]
+           "parse_override", "PRESETS", "SECTIONS", "section_of"]

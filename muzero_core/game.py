@@ -1,4 +1,4 @@
-"""A finished game as arrays, and the n-step value targets computed from it.
+"""A finished game as arrays (its n-step value targets: muzero_core/targets.py).
 
 Indexing: o_0..o_T are the T+1 observations, a_t the action taken at o_t, u_t = rewards[t] the
 reward it earned, pi_t and nu_t the search's policy and value at o_t. A game that ended by a time
@@ -52,28 +52,3 @@ class GameRecord:
                                             or not np.isfinite(self.priorities).all()):
             raise ValueError("game field 'priorities': expected finite values of shape (T,)")
 
-
-def n_step_targets(rewards: np.ndarray, root_values: np.ndarray, bootstrap_value: float,
-                   td_steps: int, discount: float) -> np.ndarray:
-    """z_t for t = 0..T: sum_{i<n} discount^i u_{t+i} + discount^n nu_{t+n}, where rewards past
-    the end are 0 and nu_T is the bootstrap value (0 for a terminated game). z_T = nu_T."""
-    t_len = len(rewards)
-    values = np.zeros(t_len + 1 + td_steps, dtype=np.float64)
-    values[:t_len] = root_values
-    values[t_len] = bootstrap_value
-    padded = np.zeros(t_len + 1 + td_steps, dtype=np.float64)
-    padded[:t_len] = rewards
-    positions = np.arange(t_len + 1)
-    # the horizon of each position is cut at the end of the game, where it bootstraps
-    horizon = np.minimum(td_steps, t_len - positions)
-    z = np.zeros(t_len + 1, dtype=np.float64)
-    for i in range(td_steps):
-        z += np.where(i < horizon, discount ** i * padded[positions + i], 0.0)
-    z += discount ** horizon * values[positions + horizon]
-    return z.astype(np.float32)
-
-
-def initial_priorities(game: GameRecord, td_steps: int, discount: float) -> np.ndarray:
-    """|nu_t - z_t|: how far the search's value was from the n-step target when the game was played."""
-    z = n_step_targets(game.rewards, game.root_values, game.bootstrap_value, td_steps, discount)
-    return np.abs(game.root_values - z[:game.length]).astype(np.float32)

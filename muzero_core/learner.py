@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import torch
 
-from muzero_core.config import MuZeroConfig
+from muzero_core.config import ConfigError, MuZeroConfig
 from muzero_core.inference import InferenceWeights, export_weights
 from muzero_core.loss import LossWeights, batch_to_tensors, compute_loss
 from muzero_core.networks import MuZeroNetwork, NetworkShape
@@ -26,14 +26,18 @@ def resolve_device(name: str) -> torch.device:
     absent, rather than a failure deep inside the first step."""
     if name == "auto":
         return torch.device("cuda" if torch.cuda.is_available() else "cpu")
-    device = torch.device(name)
+    try:
+        device = torch.device(name)
+    except RuntimeError as exc:  # "Expected one of cpu, cuda, ... device type at start of ..."
+        raise ConfigError(f"config key 'device': {name!r} is not a torch device (auto, cpu, cuda, "
+                          "cuda:N)") from exc
     if device.type == "cuda":
         if not torch.cuda.is_available():
-            raise ValueError(f"config key 'device': {name} asked for, but torch sees no CUDA device "
+            raise ConfigError(f"config key 'device': {name} asked for, but torch sees no CUDA device "
                              f"(torch {torch.__version__}, built for CUDA {torch.version.cuda}); use "
                              "device=cpu or device=auto")
         if device.index is not None and device.index >= torch.cuda.device_count():
-            raise ValueError(f"config key 'device': {name} asked for, but only "
+            raise ConfigError(f"config key 'device': {name} asked for, but only "
                              f"{torch.cuda.device_count()} CUDA device(s) exist")
     return device
 
@@ -164,6 +168,9 @@ class Learner:
                  "step": self.step}
         if self.average is not None:
             state["average"] = self.average.state_dict()
+        if self._target is not None:  # so that a resumed run bootstraps from the same weights
+            state["target"] = self._target.state_dict()
+            state["target_step"] = self._target_step
         return state
 
     def load_state_dict(self, state: dict[str, Any]) -> None:
@@ -171,6 +178,16 @@ class Learner:
         average (one made with weights_average_decay 0) starts the average at its weights."""
         self.network.load_state_dict(state["model"])
         self.optimizer.load_state_dict(state["optimizer"])
+        # the saved param groups carry the saving optimiser's implementation (a checkpoint of the
+        # per-parameter Adam says fused=False): this learner's own choice applies from here on
+        for group in self.optimizer.param_groups:
+            group["fused"] = self.optimizer.defaults["fused"]
+            if group["fused"]:
+                group["foreach"] = None
         self.step = int(state["step"])
         if self.average is not None:
             self.average.load_state_dict(acting_state(state))
+        if "target" in state and self.config.target_network_interval > 0:
+            self._target = copy.deepcopy(self.network).requires_grad_(False)
+            self._target.load_state_dict(state["target"])
+            self._target_step = int(state["target_step"])

@@ -67,13 +67,6 @@ class MuZeroNetwork(nn.Module):
         one_hot = torch.nn.functional.one_hot(action.long(), self.shape.action_count).to(state.dtype)
         return self.dynamics(torch.cat([state, one_hot], dim=-1))
 
-    def dynamics_step(self, state: torch.Tensor, action: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        """g: (next state, min-max scaled; reward logits). As in the reference, the reward head
-        reads the state before scaling: scaling drops its offset and spread, which the reward
-        may depend on."""
-        raw = self.dynamics_unscaled(state, action)
-        return scale_state(raw), self.reward(raw)
-
     def predict(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """f: (policy logits, value logits)."""
         return self.policy(state), self.value(state)

@@ -4,7 +4,14 @@ ratio of training steps (batches sampled) to environment steps (positions insert
 Reverb's SampleToInsertRatio, in these units: with `ratio` r and `slack` s, a batch may be
 sampled while samples + 1 <= r * inserts + s, and games may be inserted while
 r * inserts <= samples + s. Whichever side runs ahead waits for the other. r = 0 turns the window
-off (only the minimum size holds). Pure bookkeeping: callers do the waiting."""
+off (only the minimum size holds). Pure bookkeeping: callers do the waiting.
+
+The positions stored during the warm-up count as inserts (Reverb's rule, and what every
+committed run used): once the minimum size is reached the learner may take r * min_positions
++ s batches while the actors wait whenever r * inserts > samples + s, so the first
+r * min_positions - s training steps see no new game (CartPole at r = 1.5 and 1,000 positions:
+about 1,400 steps; the `lunarlander` preset at r = 0.1 and 2,000 positions: 100). The counts are
+saved in checkpoints: a resumed run goes on from them."""
 
 from __future__ import annotations
 

@@ -26,8 +26,9 @@ from typing import NamedTuple
 
 import numpy as np
 
+from muzero_core.batch_windows import windows_arrays  # compiled gather of the windows
 from muzero_core.game import GameRecord
-from muzero_core.targets import n_step_targets, targets_and_priorities  # compiled, as game.py
+from muzero_core.targets import n_step_targets, targets_and_priorities
 
 PRIORITY_EPS = 1e-6
 
@@ -69,6 +70,13 @@ def window_games(max_games: int, max_positions: int, games: int, positions: int)
         return float(max_games)
     return min(float(max_games), max_positions * games / positions)
 
+
+def importance_weights(priorities: np.ndarray, total: float, positions: int, beta: float) -> np.ndarray:
+    """(N P(j))^-beta with P(j) = priority_j / total over N positions, scaled so that the largest
+    is 1: the one computation for a single buffer and for a batch drawn across replay shards
+    (services/replay_shards.py passes the totals of all shards)."""
+    weights = (positions * (np.asarray(priorities, np.float64) / total)) ** (-beta)
+    return (weights / weights.max()).astype(np.float32)
 
 @dataclass
 class GameEntry:
@@ -146,10 +154,15 @@ class ReplayBuffer:
     def num_games(self) -> int:
         return len(self.games)
 
-    def add_game(self, game: GameRecord, game_id: int | None = None) -> int:
+    def add_game(self, game: GameRecord, game_id: int | None = None, *,
+                 value_targets: np.ndarray | None = None, validated: bool = False) -> int:
         """Store a game (under `game_id` if given: ids must grow) and evict the oldest beyond
-        max_games or max_positions (see `over_window`)."""
-        game.validate(self.observation_dim, self.action_count)
+        max_games or max_positions (see `over_window`). The replay service, which has checked
+        the game and computed its targets already (services/game_intake.py), passes them as
+        `value_targets` (z_0..z_T, those `targets_and_priorities` gives) with validated=True,
+        so that neither is done twice per game."""
+        if not validated:
+            game.validate(self.observation_dim, self.action_count)
         if game_id is None:
             game_id = self.next_game_id
         elif game_id < self.next_game_id:
@@ -168,8 +181,13 @@ class ReplayBuffer:
         self.policy[s][t_len] = 1.0 / self.action_count
         self.root_value[s][:t_len] = game.root_values
         self.root_value[s][t_len] = game.bootstrap_value
-        z, initial = targets_and_priorities(game.rewards, game.root_values, game.bootstrap_value,
-                                            self.td_steps, self.discount)
+        if value_targets is None or game.priorities is None:
+            z, initial = targets_and_priorities(game.rewards, game.root_values, game.bootstrap_value,
+                                                self.td_steps, self.discount)
+        else:
+            z, initial = value_targets, game.priorities
+        if z.shape != (rows,):
+            raise ValueError(f"value targets: expected shape {(rows,)}, got {z.shape}")
         self.value_target[s] = z
         raw = game.priorities if game.priorities is not None else initial
         self.priority[s][:t_len] = (np.asarray(raw, np.float64) + PRIORITY_EPS) ** self.alpha
@@ -229,10 +247,8 @@ class ReplayBuffer:
         picks = np.searchsorted(self._cumsum, rng.random(batch_size) * total, side="right")
         picks = np.minimum(picks, len(self._cumsum) - 1)
         rows = picks + live.start
-        probabilities = self.priority[rows] / total
-        weights = (self.num_positions * probabilities) ** (-self.beta)
-        weights = (weights / weights.max()).astype(np.float32)
-        return self._windows(rows, weights)
+        return self._windows(rows, importance_weights(self.priority[rows], total, self.num_positions,
+                                                      self.beta))
 
     def priority_total(self) -> float:
         """The sum of priority^alpha over the stored positions: what sampling is proportional to."""
@@ -261,6 +277,28 @@ class ReplayBuffer:
         return np.arange(entry.first_id, entry.first_id + entry.length)
 
     def _windows(self, rows: np.ndarray, weights: np.ndarray) -> Batch:
+        k = self.unroll_steps
+        final_rows = self.final_row[rows] - self.base_id
+        # one compiled pass (batch_windows.py), the numpy reference's values bit for bit
+        (observations, actions, target_rewards, target_values, target_policies, mask, policy_mask,
+         target_mask) = windows_arrays(rows, final_rows, self.obs, self.action, self.reward,
+                                       self.value_target, self.policy, self.terminated, k)
+        if self.fresh_bootstrap:
+            final = final_rows[:, None]
+            index = rows[:, None] + np.arange(k + 1)
+            inside = index <= final
+            target_values, bootstrap_obs, bootstrap_discounts = self._reward_part(
+                np.minimum(index, final), final, inside)
+        else:
+            bootstrap_obs = np.zeros((len(rows), 0, self.observation_dim), np.float32)
+            bootstrap_discounts = np.zeros((len(rows), 0), np.float32)
+        return Batch(observations, actions, target_rewards, target_values, target_policies, mask,
+                     policy_mask, weights, rows + self.base_id, target_mask, self.target_step[rows].copy(),
+                     bootstrap_obs, bootstrap_discounts)
+
+    def _windows_reference(self, rows: np.ndarray, weights: np.ndarray) -> Batch:
+        """The numpy formulation `_windows` compiles (kept as the readable reference; the tests
+        compare the two)."""
         k = self.unroll_steps
         final = (self.final_row[rows] - self.base_id)[:, None]
         index = rows[:, None] + np.arange(k + 1)

@@ -5,12 +5,13 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass, field
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from muzero_core.action_repeat import ActionRepeat
-from muzero_core.config import MuZeroConfig
+from muzero_core.config import ConfigError, MuZeroConfig
 from muzero_core.game import GameRecord
 from muzero_core.inference import InferenceWeights, bootstrap_values
 from muzero_core.observation_history import ObservationHistory
@@ -27,7 +28,10 @@ def make_frame_env(config: MuZeroConfig) -> gym.Env:
 
         return make_reference_env(config.max_episode_steps)
     kwargs = {"max_episode_steps": config.max_episode_steps} if config.max_episode_steps else {}
-    return gym.make(config.env_id, **kwargs)
+    try:
+        return gym.make(config.env_id, **kwargs)
+    except gym.error.Error as exc:  # NameNotFound, VersionNotFound, a missing dependency...
+        raise ConfigError(f"config key 'env_id': gymnasium cannot make {config.env_id!r} ({exc})") from exc
 
 
 def make_env(config: MuZeroConfig) -> gym.Env:
@@ -46,8 +50,12 @@ def env_spaces(config: MuZeroConfig) -> tuple[int, int]:
         obs_space, act_space = env.observation_space, env.action_space
     finally:
         env.close()
-    if not isinstance(act_space, gym.spaces.Discrete) or len(obs_space.shape) != 1:
-        raise ValueError(f"{config.env_id}: needs a vector observation and discrete actions")
+    if not isinstance(act_space, gym.spaces.Discrete):
+        raise ConfigError(f"config key 'env_id': {config.env_id} has {type(act_space).__name__} "
+                          "actions; MuZero here needs discrete ones (a Discrete action space)")
+    if obs_space.shape is None or len(obs_space.shape) != 1:
+        raise ConfigError(f"config key 'env_id': {config.env_id} observes {obs_space}; the "
+                          "networks here need a vector observation (one dimension)")
     return int(obs_space.shape[0]), int(act_space.n)
 
 
@@ -60,20 +68,41 @@ class _GameInProgress:
     root_values: list[float] = field(default_factory=list)
 
 
+# Mixed into every self-play episode seed (see evaluation_seed for the evaluations' stream).
+_SELF_PLAY_STREAM = 0x5E1F_71A7
+
+
+def episode_seed(play_seed: int, env_index: int, episode: int) -> int:
+    """The reset seed of environment `env_index`'s `episode`-th game in self-play seeded
+    `play_seed`. Each game's start is a function of these three alone, so that a game in
+    progress can be rebuilt from its seed and its actions (SelfPlay.load_state_dict)."""
+    stream = (_SELF_PLAY_STREAM, int(play_seed), int(env_index), int(episode))
+    return int(np.random.SeedSequence(stream).generate_state(1)[0] & 0x7FFF_FFFF)
+
+
 class SelfPlay:
-    """N environments stepped together; `step` plays one move in each and returns finished games."""
+    """N environments stepped together; `step` plays one move in each and returns finished games.
+
+    Each environment is reset with a seed of its own per game (episode_seed), never from the
+    stream a previous game left, so the state of play is small: the random generator, each
+    environment's game count and the moves of its game in progress (state_dict)."""
 
     def __init__(self, config: MuZeroConfig, num_envs: int, seed: int) -> None:
         self.config = config
+        self.seed = seed
         self.params = params_from_config(config)
-        self.envs = gym.vector.SyncVectorEnv(
-            [lambda: make_env(config) for _ in range(num_envs)],
-            autoreset_mode=gym.vector.AutoresetMode.SAME_STEP)
+        self.envs = [make_env(config) for _ in range(num_envs)]
         self.rng = np.random.default_rng(seed)
-        self.observations, _ = self.envs.reset(seed=seed)
+        self.episodes = [0] * num_envs  # games started by each environment
+        self.observations = np.stack([self._reset(i) for i in range(num_envs)])
         self.games = [_GameInProgress() for _ in range(num_envs)]
         self.env_steps = 0
         self.episode_returns: list[float] = []
+
+    def _reset(self, i: int) -> np.ndarray:
+        obs, _ = self.envs[i].reset(seed=episode_seed(self.seed, i, self.episodes[i]))
+        self.episodes[i] += 1
+        return np.asarray(obs)
 
     def step(self, weights: InferenceWeights, training_step: int) -> list[GameRecord]:
         obs = self.observations.astype(np.float32)
@@ -81,26 +110,27 @@ class SelfPlay:
         counts = result.visit_counts
         actions = choose_actions(counts, self.config.temperature(training_step), self.rng)
         policies = counts / counts.sum(1, keepdims=True)
-        next_obs, rewards, terminated, truncated, info = self.envs.step(actions)
-        self.env_steps += len(actions)
-        finished: list[tuple[int, np.ndarray]] = []
-        for i, game in enumerate(self.games):
+        next_obs = []
+        finished: list[tuple[int, np.ndarray, bool]] = []
+        for i, (env, game) in enumerate(zip(self.envs, self.games)):
+            observation, reward, terminated, truncated, _ = env.step(int(actions[i]))
             game.observations.append(obs[i])
             game.actions.append(int(actions[i]))
-            game.rewards.append(float(rewards[i]))
+            game.rewards.append(float(reward))
             game.policies.append(policies[i])
             game.root_values.append(float(result.value[i]))
-            if terminated[i] or truncated[i]:
-                finished.append((i, np.asarray(info["final_obs"][i], np.float32)))
-        self.observations = next_obs
+            if terminated or truncated:
+                finished.append((i, np.asarray(observation, np.float32), bool(terminated)))
+                observation = self._reset(i)
+            next_obs.append(np.asarray(observation))
+        self.env_steps += len(actions)
+        self.observations = np.stack(next_obs)
         if not finished:
             return []
-        final = np.stack([o for _, o in finished])
-        boot = bootstrap_values(weights, final)
+        boot = bootstrap_values(weights, np.stack([o for _, o, _ in finished]))
         records = []
-        for (i, final_obs), value in zip(finished, boot):
+        for (i, final_obs, done_by_termination), value in zip(finished, boot):
             game = self.games[i]
-            done_by_termination = bool(terminated[i])
             records.append(GameRecord(
                 observations=np.stack([*game.observations, final_obs]).astype(np.float32),
                 actions=np.array(game.actions, np.int64),
@@ -114,8 +144,51 @@ class SelfPlay:
             self.games[i] = _GameInProgress()
         return records
 
+    def state_dict(self) -> dict[str, Any]:
+        """What `load_state_dict` needs to go on exactly as this object would: numbers, lists
+        and arrays only (a checkpoint loads with torch's weights_only)."""
+        games = []
+        for game in self.games:
+            games.append({
+                "actions": list(game.actions), "rewards": list(game.rewards),
+                "root_values": list(game.root_values),
+                "observations": np.array(game.observations, np.float32).tolist(),
+                "policies": np.array(game.policies, np.float32).tolist()})
+        return {"seed": self.seed, "episodes": list(self.episodes), "env_steps": self.env_steps,
+                "rng": self.rng.bit_generator.state, "games": games}
+
+    def load_state_dict(self, state: dict[str, Any]) -> None:
+        """Rebuilds the games in progress: each environment is reset with its game's seed and
+        replays the game's moves; the observations must come out as they were stored (the
+        environment is deterministic given its seed), else ValueError."""
+        if len(state["games"]) != len(self.envs):
+            raise ValueError(f"the saved self-play has {len(state['games'])} environments, this "
+                             f"one {len(self.envs)}")
+        self.seed = int(state["seed"])
+        self.env_steps = int(state["env_steps"])
+        self.rng.bit_generator.state = state["rng"]
+        observations = []
+        for i, saved in enumerate(state["games"]):
+            self.episodes[i] = int(state["episodes"][i]) - 1  # _reset counts the game again
+            observation = self._reset(i)
+            stored = np.array(saved["observations"], np.float32).reshape(-1, *observation.shape)
+            for t, action in enumerate(saved["actions"]):
+                if not np.allclose(observation.astype(np.float32), stored[t], atol=1e-6):
+                    raise ValueError(f"environment {i} does not replay its game: move {t} starts "
+                                     "from another observation than the one saved")
+                observation, *_ = self.envs[i].step(int(action))
+            observations.append(np.asarray(observation))
+            game = self.games[i] = _GameInProgress()
+            game.observations = list(stored)
+            game.actions = [int(a) for a in saved["actions"]]
+            game.rewards = [float(r) for r in saved["rewards"]]
+            game.root_values = [float(v) for v in saved["root_values"]]
+            game.policies = [np.asarray(policy, np.float32) for policy in saved["policies"]]
+        self.observations = np.stack(observations)
+
     def close(self) -> None:
-        self.envs.close()
+        for env in self.envs:
+            env.close()
 
 
 # Mixed into every evaluation seed so that evaluation episodes never share a stream with self-play.
@@ -134,17 +207,6 @@ def evaluation_seed(run_seed: int, training_step: int, protocol: str = "greedy")
     stream = (_EVALUATION_STREAM, int(run_seed), int(training_step),
               EVALUATION_PROTOCOLS.index(protocol))
     return int(np.random.SeedSequence(stream).generate_state(1, np.uint32)[0])
-
-
-def evaluations_due(config: MuZeroConfig, training_step: int) -> list[str]:
-    """The protocols that evaluate at `training_step`: "greedy" every eval_interval steps,
-    "reference" every reference_eval_interval steps (when on); both at the last step."""
-    last = training_step == config.training_steps
-    due = ["greedy"] if training_step % config.eval_interval == 0 or last else []
-    interval = config.reference_eval_interval
-    if interval and (training_step % interval == 0 or last):
-        due.append("reference")
-    return due
 
 
 def evaluate_protocol(config: MuZeroConfig, weights: InferenceWeights, training_step: int,

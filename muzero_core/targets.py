@@ -1,11 +1,15 @@
-"""n-step value targets and initial priorities in compiled code: the replay's per-game hot path.
+"""The n-step value targets and initial priorities, in compiled code: the replay's per-game hot path.
 
-Same values as `muzero_core.game.n_step_targets` / `initial_priorities` (the readable reference,
-kept there), bit for bit: the kernel adds the same float64 terms in the same order and rounds to
-float32 once at the end, with the discount's powers taken from the same pow calls (Python's
+z_t = sum_{i<n} discount^i u_{t+i} + discount^n nu_{t+n} with n = min(td_steps, T - t): rewards
+past the end are 0 and nu_T is the bootstrap value (0 for a terminated game), so z_T = nu_T.
+The initial priority of position t is |nu_t - z_t|.
+
+The tests hold a readable numpy version (tests/reference_maths.py); this one gives the same values
+bit for bit: the kernel adds the same float64 terms in the same order and rounds to float32 once
+at the end, with the discount's powers taken from the same pow calls (Python's
 float power for the reward terms, numpy's array power for the bootstrap term, as the reference
 does). That is why there is no fastmath here: reassociating the sum would change the last bit.
-The reference costs ~50 numpy calls per game at td_steps=50 (a fifth of the replay's CPU);
+The numpy version costs ~50 numpy calls per game at td_steps=50 (a fifth of the replay's CPU);
 this is one call doing T * td_steps multiply-adds."""
 
 from __future__ import annotations
@@ -50,7 +54,7 @@ def _targets_kernel(rewards: np.ndarray, root_values: np.ndarray, bootstrap_valu
 
 def targets_and_priorities(rewards: np.ndarray, root_values: np.ndarray, bootstrap_value: float,
                            td_steps: int, discount: float) -> tuple[np.ndarray, np.ndarray]:
-    """(z_t for t = 0..T, |nu_t - z_t| for t < T), float32: see `muzero_core.game`."""
+    """(z_t for t = 0..T, |nu_t - z_t| for t < T), float32."""
     # float64 copies (exact from float32): one compiled signature whatever the caller holds
     r = np.ascontiguousarray(rewards, np.float64)
     v = np.ascontiguousarray(root_values, np.float64)
@@ -66,11 +70,11 @@ def targets_and_priorities(rewards: np.ndarray, root_values: np.ndarray, bootstr
 
 def n_step_targets(rewards: np.ndarray, root_values: np.ndarray, bootstrap_value: float,
                    td_steps: int, discount: float) -> np.ndarray:
-    """z_t for t = 0..T, float32 (`muzero_core.game.n_step_targets`, compiled)."""
+    """z_t for t = 0..T, float32."""
     return targets_and_priorities(rewards, root_values, bootstrap_value, td_steps, discount)[0]
 
 
 def initial_priorities(game: GameRecord, td_steps: int, discount: float) -> np.ndarray:
-    """|nu_t - z_t|, float32 (`muzero_core.game.initial_priorities`, compiled)."""
+    """|nu_t - z_t|, float32."""
     return targets_and_priorities(game.rewards, game.root_values, game.bootstrap_value, td_steps,
                                   discount)[1]

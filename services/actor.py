@@ -2,7 +2,12 @@
 newest weights pulled in the background (old ones kept while the learner is away), finished
 games pushed to replay with retries. Each game carries a unique key, so a retried push that had
 in fact landed is not stored twice. On SIGTERM, games in progress are dropped (never sent half)
-and finished ones are pushed before exiting."""
+and finished ones are pushed before exiting.
+
+Given one replay address and MUZERO_REDIS_URL, the replay shards are the registry's slots: the actor pushes
+to the one its id prefers among the live ones and keeps a game not yet acknowledged on its slot,
+following the slot to its new address after a restart (shard_registry.ShardPicker); calls fail
+fast then (no wait_for_ready), so that a retry goes to where the slot is now."""
 
 from __future__ import annotations
 
@@ -20,9 +25,11 @@ from muzero_core.self_play import SelfPlay
 from services.context import ServiceContext
 from services.health_board import essential_thread
 from services.metrics import ActorMetrics
-from services.runtime import Backoff, refused_for_good
+from services.runtime import Backoff, connect, refused_for_good
 from services.shard_assignment import replay_addresses, shard_for
+from services.shard_registry import ShardMembership, ShardPicker, ShardRegistry, client_registry
 from services.wire import muzero_pb2 as pb
+from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_game
 
 log = logging.getLogger("muzero.actor")
@@ -41,7 +48,14 @@ class ActorService:
         self.metrics = ActorMetrics(ctx.runtime.registry)
         self.stop = ctx.stop
         self.weights = ctx.follow_weights()
-        self.replay = ctx.replay_stub()
+        self.picker: ShardPicker | None = None
+        if client_registry(replay_addresses(ctx.settings.replay_address)):
+            settings = ctx.settings
+            membership = ShardMembership(ShardRegistry(settings.redis_url, settings.redis_prefix)).start()
+            self.picker = ShardPicker(membership, settings.actor_id, lambda address: pb_grpc.ReplayStub(
+                connect(address, settings.security, settings.max_message_bytes)))
+        else:
+            self.replay = ctx.replay_stub()
         self.pending: queue.Queue[pb.Game | None] = queue.Queue(maxsize=MAX_PENDING_GAMES)
         self.push_done = threading.Event()
         self.board = ctx.runtime.board
@@ -53,14 +67,31 @@ class ActorService:
         backoff = Backoff(0.1, 5.0)
         while (game := self.pending.get()) is not None:
             request = pb.AddGamesRequest(fingerprint=self.fingerprint, games=[game])
+            sent, waited = False, False  # sent: a retry stays with the game's shard
             while True:
                 try:
+                    if self.picker is not None:
+                        stub = self.picker.pick(in_flight=sent)
+                        if stub is None:  # no shard is live: nowhere to send it yet
+                            if self.stop.is_set() and time.monotonic() > self._drain_deadline:
+                                self.unacknowledged = self.pending.qsize()
+                                log.warning("giving up on %d unacknowledged games at shutdown: no "
+                                            "replay shard is live", self.unacknowledged)
+                                self.push_done.set()
+                                return
+                            if not waited:
+                                log.warning("no replay shard is live yet: game %s waits", game.game_key)
+                                waited = True
+                            time.sleep(0.5)
+                            continue
+                        self.replay, sent = stub, True
                     # while draining at shutdown, no call outlives the drain (a replay that is
                     # gone would otherwise hold it for the whole wait_for_ready timeout)
                     left = 30.0
                     if self.stop.is_set():
                         left = min(DRAIN_TIMEOUT_S, self._drain_deadline - time.monotonic())
-                    self.replay.AddGames(request, timeout=max(0.5, left), wait_for_ready=True)
+                    self.replay.AddGames(request, timeout=max(0.5, left),
+                                         wait_for_ready=self.picker is None)
                     self.metrics.pushed.inc()
                     self.pushed += 1
                     backoff.reset()
@@ -94,11 +125,14 @@ class ActorService:
         self.weights.start()
         pusher = essential_thread(self.board, "push", self._push)
         pusher.start()
-        shards = replay_addresses(self.settings.replay_address)
-        shard = shard_for(self.settings.actor_id, len(shards))
-        log.info("actor %s: %d environments of %s, games to replay %s (shard %d of %d); waiting for "
-                 "the learner's first weights", self.settings.actor_id, self.settings.num_envs,
-                 c.env_id, shards[shard], shard, len(shards))
+        if self.picker is not None:
+            where = "replay shards from the registry"
+        else:
+            shards = replay_addresses(self.settings.replay_address)
+            shard = shard_for(self.settings.actor_id, len(shards))
+            where = f"replay {shards[shard]} (shard {shard} of {len(shards)})"
+        log.info("actor %s: %d environments of %s, games to %s; waiting for the learner's first "
+                 "weights", self.settings.actor_id, self.settings.num_envs, c.env_id, where)
         snapshot = self.weights.wait_first()
         # a stable seed per actor name (str hashes change from process to process)
         seed = (c.seed * 1_000_003 + zlib.crc32(self.settings.actor_id.encode())) % (2 ** 31)

@@ -16,6 +16,7 @@ import os
 import random
 import re
 import signal
+import subprocess
 import threading
 import time
 import urllib.error
@@ -68,7 +69,8 @@ class Fault:
 
 
 def fault_schedule(seed: int, seconds: float, targets: list[str], gap_s: tuple[float, float] = (3.0, 6.0),
-                   freeze_s: tuple[float, float] = (1.0, 3.0)) -> list[Fault]:
+                   freeze_s: tuple[float, float] = (1.0, 3.0),
+                   categories: tuple[str, ...] = CATEGORIES) -> list[Fault]:
     """A seeded schedule: a fault every gap_s (uniform), half of them SIGKILLs, half freezes.
     Each kind of target (replay, learner, ..., an actor, Redis) is killed at least once when
     the run has room for it (the last faults are kills of those not killed yet). A target is
@@ -77,19 +79,19 @@ def fault_schedule(seed: int, seconds: float, targets: list[str], gap_s: tuple[f
     waits for a freeze to end before the next fault.)"""
     rng = random.Random(seed)
     actors = sorted(t for t in targets if t.startswith("actor"))
-    categories = [c for c in CATEGORIES if (c == "actor" and actors) or c in targets]
+    kinds = [c for c in categories if (c == "actor" and actors) or c in targets]
     times = []
     at = rng.uniform(*gap_s)
     while at < seconds:
         times.append(round(at, 2))
         at += rng.uniform(*gap_s)
-    unkilled = rng.sample(categories, len(categories))
+    unkilled = rng.sample(kinds, len(kinds))
     kills: dict[str, list[float]] = {}
     faults = []
     for i, at in enumerate(times):
         forced = bool(unkilled) and len(times) - i <= len(unkilled)
         action = KILL if forced or rng.random() < 0.5 else FREEZE
-        category = unkilled[-1] if action == KILL and forced else rng.choice(categories)
+        category = unkilled[-1] if action == KILL and forced else rng.choice(kinds)
         target = rng.choice(actors) if category == "actor" else category
         recent = [t for t in kills.get(target, []) if at - t < CRASH_WINDOW_S]
         if action == KILL and len(recent) >= CRASH_LOOP_CRASHES - 2:
@@ -565,3 +567,234 @@ class ChaosRun:
                 self._fail(f"{x.name}'s last process wrote no summary when stopped")
             elif said[-1][2] != "0":
                 self._fail(f"{x.name} gave up on {said[-1][2]} finished games at the end, with replay up")
+
+
+# `muzero up` itself as a fault ----------------------------------------------------------------
+
+UP = "up"  # `muzero up`: SIGKILLed (then started again at once on its folder) or frozen
+UP_CATEGORIES = ("replay", "learner", "evaluator", "reanalyze", "actor", UP)
+# a service's start line in `muzero up`'s log: "NAME: pid N, gRPC ..." or "NAME: pid N, restarted"
+STARTED = re.compile(r"muzero\.up INFO (\S+): pid (\d+), (?:gRPC (\S+), metrics http://127\.0\.0\.1:(\d+)"
+                     r"|restarted)")
+
+
+@dataclass(frozen=True)
+class Service:
+    name: str
+    pid: int
+    grpc_address: str
+    metrics_port: int
+
+
+def services_of(up_log: str) -> dict[str, Service]:
+    """The services a `muzero up` said it started, each with its newest pid."""
+    found: dict[str, Service] = {}
+    for m in STARTED.finditer(up_log):
+        name, pid = m.group(1), int(m.group(2))
+        if m.group(3):
+            found[name] = Service(name, pid, m.group(3), int(m.group(4)))
+        elif name in found:
+            found[name] = Service(name, pid, found[name].grpc_address, found[name].metrics_port)
+    return found
+
+
+def _alive(pid: int) -> bool:
+    try:
+        with open(f"/proc/{pid}/status") as f:
+            return "State:\tZ" not in f.read()
+    except FileNotFoundError:
+        return False
+
+
+class UpChaosRun:
+    """`muzero up` as a process of its own (the run's own redis-server) under a seeded schedule of
+    SIGKILLs and freezes of its services, which it restarts, and of `muzero up` itself: a killed
+    `up` is started again at once on the same folder (its processes end with it, parent_death.py;
+    the new one waits for them, folder_lock.py). Then: no process of any of them left, every game
+    an actor acknowledged stored once, each added once (no id handed out twice), no orphan key.
+
+    Acknowledged, per actor name: the summary its last process wrote when stopped in order, plus
+    for each earlier process what it had said on /metrics at the last scrape (one right before
+    each fault): a lower bound, as for ChaosRun's killed actors."""
+
+    def __init__(self, out: Path, settings: ChaosSettings, command: list[str], env: dict[str, str],
+                 cwd: Path, prefix: str) -> None:
+        self.out, self.settings, self.command, self.env, self.cwd = out, settings, command, env, cwd
+        self.prefix = prefix
+        self.report = ChaosReport()
+        self.ups: list[tuple[subprocess.Popen, Path]] = []
+        self.pushed: dict[tuple[str, int], int] = {}  # (actor, pid) -> most it said it pushed
+        self.injected: Counter[str] = Counter()
+        self.frozen: list[tuple[float, int]] = []
+
+    def _fail(self, why: str) -> None:
+        log.error("chaos: %s", why)
+        self.report.failures.append(why)
+
+    def _start_up(self) -> None:
+        stderr_path = self.out.parent / f"{self.out.name}-up{len(self.ups)}-stderr.txt"
+        with open(stderr_path, "w") as stderr:
+            process = subprocess.Popen(self.command, stderr=stderr, stdout=subprocess.DEVNULL, env=self.env,
+                                       cwd=self.cwd)
+        self.ups.append((process, stderr_path))
+
+    @property
+    def up(self) -> subprocess.Popen:
+        return self.ups[-1][0]
+
+    def services(self) -> dict[str, Service]:
+        return services_of(self.ups[-1][1].read_text(errors="replace"))
+
+    def scrape_actors(self) -> None:
+        for s in self.services().values():
+            if not s.name.startswith("actor"):
+                continue
+            got = _scrape(s.metrics_port)
+            now = self.services().get(s.name)
+            if got is None or now is None or now.pid != s.pid or "muzero_actor_games_pushed_total" not in got:
+                continue  # restarted meanwhile: the figure may be the next process's
+            key = (s.name, s.pid)
+            self.pushed[key] = max(self.pushed.get(key, 0), int(got["muzero_actor_games_pushed_total"]))
+
+    def learner_step(self) -> int:
+        learner = self.services().get("learner")
+        got = _scrape(learner.metrics_port) if learner else None
+        return int(got.get("muzero_learner_training_step", -1)) if got else -1
+
+    def not_serving(self) -> list[str]:
+        found = self.services()
+        bad = [] if found else ["no services yet"]
+        for s in found.values():
+            health, problem = check_health(s.grpc_address, 2.0)
+            if health != "SERVING":
+                bad.append(f"{s.name}: {health}{f' ({problem})' if problem else ''}")
+        return bad
+
+    def _release_frozen(self, all_of_them: bool = False) -> None:
+        now = time.monotonic()
+        for due in [f for f in self.frozen if all_of_them or f[0] <= now]:
+            self.frozen.remove(due)
+            try:
+                os.kill(due[1], signal.SIGCONT)
+            except ProcessLookupError:
+                pass
+
+    def _inject(self, fault: Fault) -> None:
+        if fault.target == UP:
+            pid, kind = self.up.pid, UP
+        else:
+            service = self.services().get(fault.target)
+            if service is None or not _alive(service.pid):
+                return  # down already, its restart pending
+            pid, kind = service.pid, fault.target.split("-")[0]
+        self.injected[f"{fault.action} {kind}"] += 1
+        log.info("chaos: %s %s (pid %d)", fault.action, fault.target, pid)
+        if fault.action == FREEZE:
+            os.kill(pid, signal.SIGSTOP)
+            self.frozen.append((time.monotonic() + fault.freeze_s, pid))
+            return
+        self.scrape_actors()  # their counts as close to the kill as can be
+        os.kill(pid, signal.SIGKILL)
+        if fault.target == UP:
+            self.up.wait(10)
+            self._start_up()  # at once: it waits for the killed one's processes to end
+
+    def _wait(self, timeout: float, done: Callable[[], bool]) -> bool:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            self._release_frozen()
+            if done():
+                return True
+            time.sleep(1.0)
+        return False
+
+    def run(self) -> ChaosReport:
+        s = self.settings
+        figures = self.report.figures
+        self._start_up()
+        try:
+            if not self._wait(s.start_timeout_s, lambda: not self.not_serving() and self.learner_step() > 0):
+                self._fail(f"not serving and training {s.start_timeout_s:.0f} s after the start: "
+                           f"{self.not_serving()}")
+                return self.report
+            step_begin = self.learner_step()
+            targets = [*self.services(), UP]
+            schedule = fault_schedule(s.seed, s.seconds, targets, s.gap_s, s.freeze_s, UP_CATEGORIES)
+            begin = time.monotonic()
+            for fault in schedule:
+                while time.monotonic() - begin < fault.at_s or self.frozen:
+                    self._release_frozen()
+                    self.scrape_actors()
+                    time.sleep(TICK_S * 5)
+                self._inject(fault)
+            self._release_frozen(all_of_them=True)
+
+            def settled() -> bool:  # serving, training on, every actor's current process pushing
+                self.scrape_actors()
+                actors = [x for x in self.services().values() if x.name.startswith("actor")]
+                return (not self.not_serving() and self.learner_step() >= step_begin + s.min_progress_steps
+                        and all(self.pushed.get((x.name, x.pid), 0) > 0 for x in actors))
+
+            if not self._wait(s.settle_timeout_s, settled):
+                self._fail(f"{s.settle_timeout_s:.0f} s after the last fault: not serving: "
+                           f"{self.not_serving()}; learner step {self.learner_step()} (wanted "
+                           f"{step_begin + s.min_progress_steps}), or an actor pushing nothing")
+            figures.update({"chaos_s": s.seconds, "seed": s.seed,
+                            "faults": dict(sorted(self.injected.items())), "up_starts": len(self.ups),
+                            "learner_step_begin": step_begin, "learner_step_end": self.learner_step()})
+        finally:
+            self._release_frozen(all_of_them=True)
+            if self.up.poll() is None:
+                self.up.send_signal(signal.SIGINT)  # stops in order: actors say what they pushed
+                try:
+                    figures["up_exit"] = self.up.wait(180)
+                except subprocess.TimeoutExpired:
+                    self._fail("the last `muzero up` did not stop within 180 s of Ctrl-C")
+                    self.up.kill()
+            started = [int(pid) for _, path in self.ups
+                       for pid in re.findall(r": pid (\d+),", path.read_text())]
+            left = [pid for pid in started if _alive(pid)]
+            if left:
+                self._fail(f"processes of a `muzero up` still running after it ended: {left}")
+                for pid in left:
+                    os.kill(pid, signal.SIGKILL)
+        if figures.get("up_exit") not in (0, None):
+            self._fail(f"the last `muzero up` exited with {figures['up_exit']}")
+        self._check_games()
+        return self.report
+
+    def _check_games(self) -> None:
+        password_file = self.out / "redis" / "password"  # the run's own redis-server's
+        password = password_file.read_text().strip() if password_file.exists() else None
+        own = LocalRedis(self.out / "redis", password=password).start()
+        try:
+            client = own.client()
+            store = check_store(client, self.prefix)
+            client.close()
+        finally:
+            own.stop()
+        last = {name: s.pid for name, s in self.services().items()}
+        acked: Counter[str] = Counter()
+        for (name, pid), n in self.pushed.items():
+            if pid != last.get(name):
+                acked[name] += n
+        for name in [n for n in last if n.startswith("actor")]:
+            said = ACTOR_SUMMARY.findall((self.out / "logs" / f"{name}.log").read_text(errors="replace"))
+            if not said:
+                self._fail(f"{name}'s last process wrote no summary when stopped")
+                continue
+            acked[name] += int(said[-1][1])
+        lost = {name: n - store.by_actor.get(name, 0) for name, n in acked.items()
+                if n > store.by_actor.get(name, 0)}
+        self.report.figures.update({"games_acknowledged": sum(acked.values()), "games_stored": store.stored,
+                                    "games_added_total": store.games_added_total, "lost": sum(lost.values()),
+                                    "duplicated": store.duplicated, "orphan_keys": store.orphan_keys})
+        if lost:
+            self._fail(f"acknowledged games missing from Redis, by actor: {lost}")
+        if store.duplicated:
+            self._fail(f"{store.duplicated} game keys stored more than once")
+        if store.games_added_total != store.stored:
+            self._fail(f"games_added_total {store.games_added_total} != {store.stored} stored games "
+                       "(an id handed out twice, or a game evicted)")
+        if store.orphans:
+            self._fail(f"{store.orphan_keys} orphan keys: {store.orphans[:10]}")

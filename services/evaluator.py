@@ -16,6 +16,7 @@ import numpy as np
 
 from muzero_core import csv_rows
 from muzero_core.config import REFERENCE_EVAL_CSV
+from muzero_core.schedule import GREEDY, REFERENCE, EvaluationSchedule
 from muzero_core.self_play import evaluate_protocol, greedy_simulations
 from services.context import ServiceContext
 from services.metrics import EvaluatorMetrics
@@ -24,11 +25,6 @@ from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 
 log = logging.getLogger("muzero.evaluator")
-
-
-def _due(last: int | None, step: int, interval: int, final: bool) -> bool:
-    """An evaluation at `step`: the first, `interval` steps after the last, or the final one."""
-    return last is None or step >= last + interval or (final and last != step)
 
 
 class EvaluationServicer(pb_grpc.EvaluationServicer):
@@ -55,6 +51,7 @@ class EvaluatorService:
         self.curve = EvaluationServicer()
         pb_grpc.add_EvaluationServicer_to_server(self.curve, ctx.runtime.server)
         self.csv_path = ctx.settings.out_dir / "eval.csv"
+        self.decided_version = 0  # the newest weights version the schedule has been asked about
         self.reference_csv_path = ctx.settings.out_dir / REFERENCE_EVAL_CSV
 
     @staticmethod
@@ -75,10 +72,11 @@ class EvaluatorService:
     def run(self) -> None:
         c = self.config
         self.settings.out_dir.mkdir(parents=True, exist_ok=True)
-        last = self._last_evaluated_step(self.csv_path)  # a restarted evaluator continues its CSV
-        reference_interval = c.reference_eval_interval
-        last_reference = (self._last_evaluated_step(self.reference_csv_path)
-                          if reference_interval else None)
+        # a restarted evaluator continues its CSVs; the schedule is muzero train's (schedule.py)
+        last = {GREEDY: self._last_evaluated_step(self.csv_path)}
+        if c.reference_eval_interval:
+            last[REFERENCE] = self._last_evaluated_step(self.reference_csv_path)
+        schedule = EvaluationSchedule(c, last)
         started = time.perf_counter()
         self.weights.start()
         log.info("evaluator: %d greedy episodes every %d training steps, %d simulations a move, "
@@ -87,26 +85,27 @@ class EvaluatorService:
             return
         while not self.stop.is_set():
             snapshot = self.weights.snapshot
-            pretraining = snapshot.step < c.pretrain_steps
             step = snapshot.training_step
-            final = step >= c.training_steps
-            if reference_interval and not pretraining and _due(last_reference, step,
-                                                               reference_interval, final):
+            protocols = [] if snapshot.step < c.pretrain_steps else schedule.due(step)
+            if REFERENCE in protocols:
                 self._reference_episode(snapshot)
-                last_reference = step
-            if pretraining or not _due(last, step, c.eval_interval, final):
+                schedule.done(REFERENCE, step)
+            if GREEDY not in protocols:
+                self.decided_version = snapshot.version
                 self.stop.wait(0.2)
                 continue
-            rewards = evaluate_protocol(c, snapshot.weights, step, "greedy", self.stop)
+            rewards = evaluate_protocol(c, snapshot.weights, step, GREEDY, self.stop)
             if rewards is None:  # stopped part-way: a restarted evaluator evaluates this step again
                 break
             mean = float(np.mean(rewards))
-            last = snapshot.training_step
-            csv_rows.append_row(self.csv_path, [last, mean])
+            evaluated = snapshot.training_step
+            schedule.done(GREEDY, evaluated)
+            csv_rows.append_row(self.csv_path, [evaluated, mean])
+            self.decided_version = snapshot.version
             self.metrics.reward.set(mean)
-            self.metrics.training_step.set(last)
+            self.metrics.training_step.set(evaluated)
             self.metrics.version.set(snapshot.version)
             self.metrics.evaluations.inc()
-            self.curve.add(pb.EvaluationPoint(training_step=last, weights_version=snapshot.version,
+            self.curve.add(pb.EvaluationPoint(training_step=evaluated, weights_version=snapshot.version,
                                               reward=mean, wall_s=time.perf_counter() - started))
-            log.info("training step %d (weights version %d): reward %.1f", last, snapshot.version, mean)
+            log.info("training step %d (weights version %d): reward %.1f", evaluated, snapshot.version, mean)

@@ -110,12 +110,44 @@ def checked_priorities(game: GameRecord, td_steps: int, discount: float) -> np.n
     return priorities
 
 
-def check_batch(batch: Batch) -> None:
-    """A batch from replay, before the learner trains on it."""
+MAX_ABS_TARGET = 1e12  # n-step targets: sums of up to td_steps + 1 values of MAX_ABS_VALUE
+MAX_TARGET_STEP = 1 << 53  # training steps: exact as the float the target age is computed in
+WEIGHT_TOLERANCE = 1e-5  # importance weights are scaled so that the largest is 1
+
+
+def _within(field: str, values: np.ndarray, low: float, high: float) -> None:
+    """Every value in [low, high] (NaN is outside any range)."""
+    if values.size and not (np.all(values >= low) and np.all(values <= high)):
+        bad = values[~((values >= low) & (values <= high))].reshape(-1)[0]
+        raise GameRejected(f"{field}: {bad!r} is outside [{low:g}, {high:g}]")
+
+
+def _flags(field: str, values: np.ndarray) -> None:
+    if values.size and not np.all((values == 0) | (values == 1)):
+        raise GameRejected(f"{field}: values must be 0 or 1")
+
+
+def check_batch(batch: Batch, action_count: int | None = None) -> None:
+    """A batch from replay, before the learner trains on it: the codec has checked dtypes, shapes
+    and finiteness (`decode_batch`); here every field's values. `action_count`: the actions'
+    range (None: only non-negative)."""
     _bounded("observations", batch.observations, MAX_ABS_OBSERVATION)
-    # targets are sums of up to td_steps + 1 bounded terms
-    for name in ("target_rewards", "target_values", "weights"):
-        _bounded(name, getattr(batch, name), 1e12)
-    if (batch.weights < 0).any():
-        raise GameRejected("weights: negative importance weights")
+    _bounded("bootstrap_observations", batch.bootstrap_observations, MAX_ABS_OBSERVATION)
+    for name in ("target_rewards", "target_values"):
+        _bounded(name, getattr(batch, name), MAX_ABS_TARGET)
+    # discount^h, 0 where nothing follows: anything above 1 multiplies the bootstrapped value
+    _within("bootstrap_discounts", batch.bootstrap_discounts, 0.0, 1.0)
+    _within("weights", batch.weights, 0.0, 1.0 + WEIGHT_TOLERANCE)
+    _within("actions", batch.actions, 0, (action_count - 1) if action_count else np.iinfo(np.int64).max)
+    _within("position_ids", batch.position_ids, 0, np.iinfo(np.int64).max)
+    _within("target_steps", batch.target_steps, 0, MAX_TARGET_STEP)
+    for name in ("mask", "policy_mask", "target_mask"):
+        _flags(name, getattr(batch, name))
+    # a window's observations exist up to its end and no further; a search policy only before it
+    if (batch.policy_mask > batch.mask).any():
+        raise GameRejected("policy_mask: set where mask is not (a policy past the end of a game)")
+    if (batch.mask > batch.target_mask).any():
+        raise GameRejected("target_mask: not set where mask is (a target left out inside a game)")
+    if batch.mask.size and not batch.mask[:, 0].all():
+        raise GameRejected("mask: a window's first observation must exist")
     check_policies("target_policies", batch.target_policies)

@@ -5,9 +5,14 @@ Each service is the same `muzero serve NAME` command a container runs; logs go t
 `stop()` ends actors first (they push their finished games) and replay last.
 
 Redis: an explicit --redis-url must answer within a few seconds, or `muzero up` stops with the
-URL named. Without one, the machine's Redis at the default URL is used when it answers, else a
-redis-server of the run's own starts (AOF in DIR/redis/, loopback, a free port) and stops at the
-end; a run resumed from the same folder finds its games in that AOF.
+URL named. Without one, a redis-server of the run's own starts (AOF in DIR/redis/, loopback, a
+free port, a password of the run's own in DIR/redis/password) and stops at the end; a run resumed
+from the same folder finds its games in that AOF. Whatever Redis answers at the machine's
+default URL is never used unasked: it may be someone else's. Replay gets the URL (with its
+password) in its environment, not on its command line.
+
+Every child dies with the process that started it (parent_death.py: SIGTERM when it goes, even
+by SIGKILL) and holds the descriptors in `inherit_fds` (`muzero up`'s run-folder lock).
 
 Restarts, as an orchestrator would do them: `supervise()` (called from `muzero up`'s loop)
 relaunches a service that exited while the stack was not stopping, with the same name, ports,
@@ -33,7 +38,9 @@ from pathlib import Path
 from muzero_core.config import load_config
 from services.actor import SUMMARY_PREFIX
 from services.local_redis import LocalRedis, ping
+from services.parent_death import EXIT_WITH_PARENT_ENV, die_with_parent
 from services.ports import free_port
+from services.redis_password import run_password
 
 log = logging.getLogger("muzero.up")
 
@@ -41,8 +48,6 @@ log = logging.getLogger("muzero.up")
 # learner's last priorities and reanalyze's last targets land); each group stops in parallel
 STOP_ORDER = (("actor",), ("reanalyze", "evaluator", "learner"), ("replay",))
 ESSENTIAL = ("replay", "learner")
-# where `muzero up` looks for a running Redis before it starts its own
-DEFAULT_REDIS_URL = os.environ.get("MUZERO_DEFAULT_REDIS_URL", "redis://127.0.0.1:6379/0")
 REDIS_ANSWER_S = 3.0  # how long an explicit --redis-url gets to answer
 REDIS_NAME = "redis"  # the run's own redis-server, as supervise() names it
 # the restart policy: the first restart after RESTART_BACKOFF_S, doubling with each crash of the
@@ -70,9 +75,11 @@ class CrashLoop(RuntimeError):
     CONFIG_ERROR_EXIT: the message says which and where its log is."""
 
 
-def choose_redis(redis_url: str | None, out: Path) -> tuple[str, LocalRedis | None]:
+def choose_redis(redis_url: str | None, out: Path,
+                 inherit_fds: tuple[int, ...] = ()) -> tuple[str, LocalRedis | None]:
     """(the URL replay uses, the redis-server started for it or None). Only that one is ours to
-    restart: an explicit or machine-wide Redis belongs to its operator."""
+    restart: an explicit Redis belongs to its operator. `inherit_fds`: kept open by our
+    redis-server too (the run folder's lock)."""
     if redis_url is not None:
         problem = ping(redis_url, REDIS_ANSWER_S)
         if problem is not None:
@@ -80,15 +87,14 @@ def choose_redis(redis_url: str | None, out: Path) -> tuple[str, LocalRedis | No
             raise RedisNotAvailable(f"no Redis answers at {shown} ({problem}): start it, or leave out "
                                     "--redis-url and `muzero up` starts a redis-server of its own")
         return redis_url, None
-    if ping(DEFAULT_REDIS_URL, 1.0) is None:
-        log.info("using the Redis at %s", DEFAULT_REDIS_URL)
-        return DEFAULT_REDIS_URL, None
+    directory = out / "redis"
     try:
-        own = LocalRedis(out / "redis").start()
+        own = LocalRedis(directory, password=run_password(directory), inherit_fds=inherit_fds).start()
     except RuntimeError as exc:
-        raise RedisNotAvailable(f"no Redis answers at {DEFAULT_REDIS_URL}, and {exc}") from exc
-    log.info("no Redis at %s: started redis-server on 127.0.0.1:%d (append-only file in %s), "
-             "stopped at the end", DEFAULT_REDIS_URL, own.port, own.directory)
+        raise RedisNotAvailable(f"the run's own redis-server does not start: {exc} (or give --redis-url "
+                                "of a Redis to use)") from exc
+    log.info("started redis-server on 127.0.0.1:%d (the run's own: append-only file and password in %s), "
+             "stopped at the end", own.port, own.directory)
     return own.url, own
 
 
@@ -152,7 +158,8 @@ class LocalStack:
 
     def __init__(self, preset: str, actors: int, out: Path, redis_url: str, redis_prefix: str,
                  overrides: list[str], env: dict[str, str] | None = None,
-                 redis: LocalRedis | None = None, replay_shards: int = 1) -> None:
+                 redis: LocalRedis | None = None, replay_shards: int = 1,
+                 inherit_fds: tuple[int, ...] = ()) -> None:
         if replay_shards < 1:
             raise ValueError(f"replay shards must be 1 or more, got {replay_shards}")
         self.preset, self.actors, self.out = preset, actors, out
@@ -160,7 +167,9 @@ class LocalStack:
         self.overrides = overrides
         self.redis_url, self.redis_prefix = redis_url, redis_prefix
         self.redis = redis
-        self.env = {**os.environ, **(env or {})}
+        self.inherit_fds = inherit_fds
+        # each service exits once `muzero up` is gone (services/serve.py)
+        self.env = {**os.environ, **(env or {}), EXIT_WITH_PARENT_ENV: "1"}
         # with reanalyze=false replay hands out nothing: no process to start for it
         self.with_reanalyze = load_config(preset, overrides).reanalyze
         self.launched: list[Launched] = []
@@ -181,9 +190,8 @@ class LocalStack:
         replay = ",".join(f"127.0.0.1:{self.ports[name]}" for name, _ in self.shards())
         learner = f"127.0.0.1:{self.ports['learner']}"
         links = ["--replay-address", replay, "--learner-address", learner]
-        for name, prefix in self.shards():
-            self._launch(name, "replay", self.ports[name],
-                         ["--redis-url", self.redis_url, "--redis-prefix", prefix])
+        for name, prefix in self.shards():  # the URL (it may hold a password) in the environment
+            self._launch(name, "replay", self.ports[name], ["--redis-prefix", prefix])
         self._launch("learner", "learner", self.ports["learner"],
                      links + ["--checkpoint-dir", str(self.out / "checkpoints"), "--out", str(self.out)])
         self._launch("evaluator", "evaluator", self.ports["evaluator"], links + ["--out", str(self.out)])
@@ -203,8 +211,15 @@ class LocalStack:
             if note:  # so that a reader of the log sees where one process ends and the next begins
                 log_file.write(f"--- muzero up: {note} ---\n".encode())
                 log_file.flush()
-            process = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=self.env,
-                                       start_new_session=True)
+            # a session of its own: Ctrl-C reaches `muzero up` alone, which stops them in order;
+            # the parent-death signal ends it when `muzero up` goes without doing so (SIGKILL)
+            env = {**self.env, "MUZERO_REDIS_URL": self.redis_url} if kind == "replay" else {
+                # the others are given their replay addresses, and no Redis: not even a URL the
+                # user's shell has (it would send them to the shard registry, shard_registry.py)
+                k: v for k, v in self.env.items() if k != "MUZERO_REDIS_URL"}
+            process = subprocess.Popen(command, stdout=log_file, stderr=subprocess.STDOUT, env=env,
+                                       start_new_session=True, pass_fds=self.inherit_fds,
+                                       preexec_fn=die_with_parent(signal.SIGTERM))
         return process, offset
 
     def _launch(self, name: str, kind: str, grpc_port: int, extra: list[str]) -> Launched:

@@ -5,10 +5,8 @@ Every 10 steps it appends the loss terms to OUT/learner_metrics.csv."""
 
 from __future__ import annotations
 
-import functools
 import logging
 import os
-import queue
 import threading
 import time
 
@@ -19,16 +17,17 @@ import torch
 from muzero_core import csv_rows
 from muzero_core.checkpoint import load_latest, remove_temporaries, save_checkpoint
 from muzero_core.learner import Learner
+from muzero_core.schedule import checkpoint_due
+from services.batch_feeder import ProcessFeeder, ThreadFeeder
+from services.batch_source import Event, SourceSpec
 from services.context import ServiceContext
-from services.game_validation import GameRejected, check_batch
-from services.health_board import essential_thread
 from services.metrics import LOSS_TERMS, LearnerMetrics
-from services.replay_shards import DrawnBatch, NotDrawn, ShardedSampler, ShardRefused
 from services.runtime import Backoff
+from services.shard_assignment import replay_addresses
 from services.wait_slots import UNLIMITED, WaitSlots
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
-from services.wire.codec import WireError, encode_array, encode_state_dict
+from services.wire.codec import BatchShape, encode_state_dict
 from services.wire.fingerprint import differences
 
 log = logging.getLogger("muzero.learner")
@@ -37,10 +36,10 @@ METRICS_EVERY = 10
 SAMPLE_WAIT_S = 1.0  # how long replay may hold a SampleBatch for the rate limiter
 VERSION_FILE = "weights_version_reserved"
 VERSION_RESERVE = 1000
-# decoded batches waiting: the next one is sampled and decoded while this one trains, so the
-# step does not wait for the SampleBatch round trip
-PREFETCH_BATCHES = 2
-MERGE_PRIORITY_STEPS = 16  # at most this many steps' priorities in one UpdatePriorities call
+RESERVE_RETRY_S = 10.0  # a reservation that failed is tried again after this long, not every step
+# a batch the learner could not train on (train_step raised): it skips it and waits this long,
+# doubling, before the next, as for a malformed one
+UNTRAINABLE = (ValueError, RuntimeError, IndexError, TypeError)
 
 
 class ParametersServicer(pb_grpc.ParametersServicer):
@@ -118,34 +117,50 @@ class ParametersServicer(pb_grpc.ParametersServicer):
 
 
 class LearnerService:
-    def __init__(self, ctx: ServiceContext) -> None:
+    def __init__(self, ctx: ServiceContext, feeder_process: bool = True) -> None:
+        """feeder_process: batches and priorities handled in a process of their own
+        (`batch_feeder.py`); False: in threads of this one (tests that reach into its stubs)."""
         self.ctx = ctx
         self.settings = ctx.settings
         self.config = ctx.config
         self.runtime = ctx.runtime
         self.fingerprint = ctx.fingerprint
         self.metrics = LearnerMetrics(ctx.runtime.registry)
+        self.training_done = threading.Event()
+        self.started = time.time()
+        self.skipped: dict[str, int] = {}  # batches not trained on, by reason
+        self.skip_lock = threading.Lock()
+        self._start_feeder(ctx, feeder_process)  # first: its start-up overlaps the learner's own
         torch.set_num_threads(1)
         self.learner = Learner(self.config, ctx.shape, self.config.seed)
         self.version = 0
+        self.checkpointed_step: int | None = None  # the step of the last checkpoint written
+        self._clock_versions = False  # versions from the clock: none can be reserved on disk
+        self._reserve_retry_at = 0.0
         self._resume()
         self.metrics.training_step.set(self.learner.training_step)  # shown before serving starts
         self.parameters = ParametersServicer(ctx.fingerprint, ctx.runtime.wait_slots)
         pb_grpc.add_ParametersServicer_to_server(self.parameters, ctx.runtime.server)
-        self.replays = ctx.replay_stubs()  # one, or the shards of replay
-        self.sampler = ShardedSampler(self.replays, ctx.fingerprint, self.config.batch_size,
-                                      self.config.priority_beta, self.config.seed,
-                                      on_error=ctx.count_client_error)
         self.publish()  # the first weights (and the gauges) are there before serving starts
-        # one queue and one pusher per shard: a shard that is away holds up only its own
-        self.priorities: list[queue.Queue[tuple[np.ndarray, np.ndarray] | None]] = [
-            queue.Queue(maxsize=64) for _ in self.replays]
-        self.batches: queue.Queue = queue.Queue(maxsize=PREFETCH_BATCHES)
-        self.training_done = threading.Event()
-        self.started = time.time()
-        self.skipped: dict[str, int] = {}  # batches not trained on, by reason
-        self.priorities_dropping = False
         ctx.settings.out_dir.mkdir(parents=True, exist_ok=True)
+
+    def _start_feeder(self, ctx: ServiceContext, feeder_process: bool) -> None:
+        addresses = replay_addresses(self.settings.replay_address)
+        spec = SourceSpec(addresses, self.settings.security, self.settings.max_message_bytes,
+                          ctx.fingerprint.SerializeToString(), self.config.batch_size,
+                          self.config.priority_beta, self.config.seed,
+                          BatchShape(self.config.batch_size, self.config.unroll_steps,
+                                     ctx.shape.observation_dim, ctx.shape.action_count,
+                                     self.config.target_network_interval > 0),
+                          SAMPLE_WAIT_S)
+        if feeder_process:
+            self.feeder: ProcessFeeder | ThreadFeeder = ProcessFeeder(spec, self._on_event)
+            self.replays = []  # in the feeder's process
+        else:
+            self.feeder = ThreadFeeder(spec, self._on_event, self.runtime.board, self.runtime.stop_event,
+                                       ctx.replay_stubs())
+            self.replays = self.feeder.stubs  # one, or the shards of replay
+        self.feeder.start()
 
     def _read_reserved(self) -> int:
         path = self.settings.checkpoint_dir / VERSION_FILE
@@ -216,149 +231,89 @@ class LearnerService:
             self._disk_failed(f"the checkpoint of step {self.learner.step}", exc)
             return
         self.runtime.board.clear("checkpoint_failed")
+        self.checkpointed_step = self.learner.step
         self.metrics.checkpoints.inc()
         log.info("checkpoint %s (step %d, version %d)", path, self.learner.step, self.version)
 
     def publish(self) -> None:
         version = self.version + 1
         if version > self.reserved:
-            try:
-                self._reserve(version + VERSION_RESERVE)
-            except OSError as exc:
-                # unreserved, a version could be handed out twice after a crash: the current
-                # weights stay served until the reservation can be written
-                self._disk_failed("the weights version reservation", exc)
-                return
+            version = self._reserved_or_clock(version)
         self.version = version
         self.parameters.publish(self.version, self.learner.step, self.learner.training_step,
                                 self.learner.acting_network.state_dict())
         self.metrics.version.set(self.version)
 
-    def _queue_priorities(self, shard: int, ids: np.ndarray, values: np.ndarray) -> None:
-        """Priorities are advice to the sampler: when replay cannot take them (a full Redis), the
-        newest are dropped rather than stopping training behind a full queue."""
-        try:
-            self.priorities[shard].put_nowait((ids, values))
-        except queue.Full:
-            self.metrics.priorities_dropped.inc()
-            if not self.priorities_dropping:
-                log.error("replay shard %d has not taken priorities for %d steps: dropping new ones "
-                          "until it does (training goes on)", shard, self.priorities[shard].maxsize)
-            self.priorities_dropping = True
-
-    def _merged(self, shard: int) -> tuple[pb.UpdatePrioritiesRequest | None, bool]:
-        """(one request for every step's priorities waiting, whether the end marker came): a
-        replay that answers slower than the learner steps gets fewer, larger calls."""
-        parts = [self.priorities[shard].get()]
-        while parts[-1] is not None and len(parts) < MERGE_PRIORITY_STEPS:
+    def _reserved_or_clock(self, version: int) -> int:
+        """The next version once a reservation above it is written; while none can be (a
+        read-only or full checkpoint folder), one from the wall clock instead: milliseconds since
+        the epoch, or one more than the last where that is higher. A learner restarted on the
+        same unwritable folder starts at the clock again, above every version it handed out as
+        long as it published fewer than 1,000 a second on average (a version a step: it steps far
+        slower), so versions stay unique and growing and actors keep following them."""
+        now = time.monotonic()
+        if now >= self._reserve_retry_at:
             try:
-                parts.append(self.priorities[shard].get_nowait())
-            except queue.Empty:
-                break
-        done = parts[-1] is None
-        parts = [p for p in parts if p is not None]
-        if not parts:
-            return None, done
-        # later steps last: where one position was sampled twice, its newest priority wins
-        ids = np.concatenate([i for i, _ in parts])
-        values = np.concatenate([v for _, v in parts])
-        return pb.UpdatePrioritiesRequest(fingerprint=self.fingerprint, position_ids=encode_array(ids),
-                                          priorities=encode_array(values)), done
+                self._reserve(version + VERSION_RESERVE)
+                if self._clock_versions:
+                    log.warning("weights versions reserved on disk again from version %d", version)
+                    self._clock_versions = False
+                return version
+            except OSError as exc:
+                # unreserved, a counted version could be handed out twice after a crash
+                self._disk_failed("the weights version reservation", exc)
+                self._reserve_retry_at = now + RESERVE_RETRY_S
+        clocked = max(version, time.time_ns() // 1_000_000)
+        if not self._clock_versions:
+            log.warning("cannot reserve weights versions in %s: publishing versions from the clock "
+                        "(%d) until a reservation can be written", self.settings.checkpoint_dir, clocked)
+            self._clock_versions = True
+        return clocked
 
-    def _push_priorities(self, shard: int) -> None:
-        backoff = Backoff()
-        failing_since: float | None = None
-        done = False
-        while not done:
-            request, done = self._merged(shard)
-            if request is None:
-                continue
-            while not self.runtime.stop_event.is_set():
-                try:
-                    self.replays[shard].UpdatePriorities(request, timeout=10, wait_for_ready=True)
-                    backoff.reset()
-                    if failing_since is not None:
-                        log.info("replay takes priorities again after %.0f s",
-                                 time.monotonic() - failing_since)
-                        failing_since = None
-                    self.priorities_dropping = False
-                    break
-                except grpc.RpcError as exc:
-                    self.ctx.count_client_error("/muzero.v1.Replay/UpdatePriorities", exc)
-                    if exc.code() == grpc.StatusCode.UNAUTHENTICATED:
-                        self.runtime.board.fail(f"replay refuses the learner's priorities (UNAUTHENTICATED): "
-                                                f"{exc.details()}")
-                        return
-                    if exc.code() in (grpc.StatusCode.INVALID_ARGUMENT, grpc.StatusCode.FAILED_PRECONDITION):
-                        log.error("replay refused priorities: %s", exc.details())
-                        break
-                    if failing_since is None:  # once per outage; the queue and drops tell the rest
-                        failing_since = time.monotonic()
-                        log.warning("priorities not taken by replay (%s: %s): retrying", exc.code().name,
-                                    exc.details())
-                    backoff.wait(self.runtime.stop_event)
+    def _on_event(self, event: Event) -> None:
+        """What the batch source reports (batch_source.py), as metrics, logs and health."""
+        kind = event[0]
+        if kind == "skip":
+            self._skip_batch(event[1], event[2])
+        elif kind == "wait":
+            self.metrics.waiting.inc()
+        elif kind == "client_error":
+            self.runtime.grpc_errors.labels(side="client", method=event[1], code=event[2]).inc()
+        elif kind == "dropped":
+            self.metrics.priorities_dropped.inc()
+        elif kind == "away":  # the learner trains from the other shards: degraded, not down
+            if event[1]:
+                self.runtime.board.report("replay_shard_away", "left out of batches: " +
+                                          "; ".join(event[1][s] for s in sorted(event[1])), degraded=True)
+            else:
+                self.runtime.board.clear("replay_shard_away")
+        elif kind == "fatal":
+            self.runtime.board.fail(event[1])
+        else:
+            log.error("unknown event from the batch source: %r", event)
 
-    def _next_batch(self, backoff: Backoff) -> DrawnBatch | None:
-        asked = time.monotonic()
-        try:
-            drawn = self.sampler.sample(SAMPLE_WAIT_S)
-            if isinstance(drawn, NotDrawn):
-                self.metrics.waiting.inc()
-                # away, or answered without waiting (replay busy): not at once again
-                if drawn.unavailable or time.monotonic() - asked < SAMPLE_WAIT_S / 2:
-                    backoff.wait(self.runtime.stop_event)
-                return None
-            check_batch(drawn.batch)
-            backoff.reset()  # only once a batch is usable: a malformed one is no sign of health
-            return drawn
-        except ShardRefused as exc:
-            self.runtime.board.fail(str(exc))
-            return None
-        except (WireError, GameRejected) as exc:
-            self._skip_batch("malformed", exc)
-            backoff.wait(self.runtime.stop_event)  # the next one may well be the same
-            return None
-
-    def _prefetch(self) -> None:
-        """Samples and decodes batches ahead of the training loop, until training is done."""
-        backoff = Backoff(0.1, 2.0)
-        stop = self.runtime.stop_event
-        while not stop.is_set() and not self.training_done.is_set():
-            batch = self._next_batch(backoff)
-            while batch is not None and not stop.is_set() and not self.training_done.is_set():
-                try:
-                    self.batches.put(batch, timeout=0.5)
-                    break
-                except queue.Full:
-                    continue
-
-    def _skip_batch(self, reason: str, exc: Exception) -> None:
+    def _skip_batch(self, reason: str, detail: object) -> None:
         """A batch the learner cannot train on is skipped, counted, and logged at its first time
         (and every 1000th) rather than killing the learner at every restart."""
         self.metrics.skipped_batches.labels(reason=reason).inc()
-        self.skipped[reason] = skipped = self.skipped.get(reason, 0) + 1
+        with self.skip_lock:
+            self.skipped[reason] = skipped = self.skipped.get(reason, 0) + 1
         if skipped == 1 or skipped % 1000 == 0:
-            log.error("skipped %d batch(es) so far (%s): %s", skipped, reason, exc)
+            log.error("skipped %d batch(es) so far (%s): %s", skipped, reason, detail)
 
     def run(self) -> None:
         c = self.config
         total = c.pretrain_steps + c.training_steps
-        pushers = [essential_thread(self.runtime.board,
-                                    "priorities" if len(self.replays) == 1 else f"priorities-{shard}",
-                                    functools.partial(self._push_priorities, shard))
-                   for shard in range(len(self.replays))]
-        for pusher in pushers:
-            pusher.start()
-        essential_thread(self.runtime.board, "batches", self._prefetch).start()
         stop = self.runtime.stop_event
+        untrainable = Backoff(0.1, 2.0)
         window_start, window_steps = time.perf_counter(), 0
         log.info("learner at step %d of %d (%d pretraining) on %s", self.learner.step, total,
                  c.pretrain_steps, self.learner.device)
         while not stop.is_set() and self.learner.step < total:
-            try:
-                drawn = self.batches.get(timeout=0.5)
-            except queue.Empty:
+            got = self.feeder.next_batch(0.5)
+            if got is None:
                 continue
+            seq, drawn = got
             batch = drawn.batch
             target_age = self.learner.target_age(batch)
             try:
@@ -366,9 +321,14 @@ class LearnerService:
             except FloatingPointError as exc:  # raised before the update: the weights are unchanged
                 self._skip_batch("non_finite_loss", exc)
                 continue
+            except UNTRAINABLE as exc:  # what the checks on arrival let through: never a crash
+                log.debug("untrainable batch", exc_info=True)
+                self._skip_batch("untrainable", f"{type(exc).__name__}: {exc}")
+                untrainable.wait(stop)
+                continue
+            untrainable.reset()
             if priorities is not None:
-                for shard, ids, values in drawn.priorities_by_shard(priorities.astype("float32")):
-                    self._queue_priorities(shard, ids, values)
+                self.feeder.give_priorities(seq, priorities.astype(np.float32))
             step = self.learner.step
             self.metrics.steps.inc()
             self.metrics.training_step.set(self.learner.training_step)
@@ -388,21 +348,13 @@ class LearnerService:
                 window_start, window_steps = now, 0
             if step % self.settings.publish_interval == 0:
                 self.publish()
-            if step % c.checkpoint_interval == 0:
+            if checkpoint_due(c, step):
                 self.checkpoint()
         self.training_done.set()
         if self.learner.step >= total:
             log.info("training finished at step %d; still serving weights version %d", self.learner.step,
                      self.version)
-        if len(self.replays) > 1:
-            log.info("rows drawn from each replay shard: %s",
-                     ", ".join(str(n) for n in self.sampler.rows_drawn))
-        self.checkpoint()
-        for shard in range(len(pushers)):
-            try:
-                self.priorities[shard].put(None, timeout=1)
-            except queue.Full:  # replay away: what is queued is given up
-                pass
-        for pusher in pushers:
-            pusher.join(timeout=10)
+        if self.checkpointed_step != self.learner.step:  # stopped between two checkpoints
+            self.checkpoint()
+        self.feeder.close()
         stop.wait()

@@ -50,6 +50,20 @@ class ReplayMetrics:
         self.skipped_stored = Counter("muzero_replay_skipped_stored_games_total",
                                       "Games in Redis left out of the index: values the learner "
                                       "cannot train on", registry=registry)
+        self.bad_order_entries = Counter("muzero_replay_bad_order_entries_total",
+                                         "Entries of the Redis order list that are no game id, left out",
+                                         registry=registry)
+        self.index_drift = Counter("muzero_replay_index_reloads_total",
+                                   "Index reloads because it disagreed with Redis", registry=registry)
+        self.redis_wiped = Counter("muzero_replay_redis_wiped_total",
+                                   "Times Redis was found without this run's fingerprint (wiped)",
+                                   registry=registry)
+        self.stale_priorities = Counter("muzero_replay_stale_priorities_total",
+                                        "Priorities dropped: for positions of an index since reloaded",
+                                        registry=registry)
+        self.unclaimed_targets = Counter("muzero_replay_unclaimed_targets_total",
+                                         "Reanalysis results refused: the game was not the caller's claim",
+                                         registry=registry)
         self.refused_targets = Counter("muzero_replay_refused_reanalysis_total",
                                        "Games no longer handed to reanalysis: their results were unusable",
                                        registry=registry)

@@ -1,7 +1,10 @@
 """The reanalyze service: asks replay for the stored game most worth refreshing, recomputes its
 MCTS policy and value targets with the newest weights (with reanalyze_targets: network-value
 only the values, from the network, keeping the stored policies replay sends) and writes them
-back through replay.
+back through replay. With several replay shards it asks them in turn (a game's targets go back
+to the shard it came from): the listed ones, or in a deployed stack (one replay address and
+MUZERO_REDIS_URL, as compose, Swarm and k8s give) the live slots of the shard registry in Redis,
+followed as replicas join, leave or move (`shard_registry.py`).
 
 Replay decides how much: it hands out games only while reanalysis stays within the config's
 share of the search (`reanalyze_fraction`), and none with reanalyze=false; this loop waits when
@@ -15,11 +18,13 @@ import time
 import grpc
 import numpy as np
 
-from muzero_core.search import params_from_config
+from muzero_core.search import SearchParams, params_from_config
 from muzero_core.self_play import reanalyse
 from services.context import ServiceContext
 from services.metrics import ReanalyzeMetrics
 from services.runtime import Backoff, refused_for_good
+from services.shard_assignment import replay_addresses
+from services.shard_registry import membership_from_environment
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import WireError, decode_array, encode_array
 
@@ -52,11 +57,25 @@ class ReanalyzeService:
         self.metrics = ReanalyzeMetrics(ctx.runtime.registry)
         self.stop = ctx.stop
         self.weights = ctx.follow_weights()
-        self.replays = ctx.replay_stubs()  # shards take turns; a game's targets go back to its own
+        found = membership_from_environment(replay_addresses(self.settings.replay_address))
+        self.membership, self._stub_for = found if found is not None else (None, None)
+        self._registry_stubs: dict[str, object] = {}  # by address: one channel per replica
+        self.replays = [] if found is not None else ctx.replay_stubs()
 
-    def _call(self, shard: int, method: str, request):
+    def shards(self) -> list:
+        """The replay stubs to take turns over now: the listed shards, or the registry's live
+        slots in slot order (a replica that moved gets a new stub)."""
+        if self.membership is None:
+            return self.replays
+        live = self.membership.view.live
+        # one stub per live address: a replica that moved leaves its old one behind
+        self._registry_stubs = {address: self._registry_stubs.get(address) or self._stub_for(address)
+                                for address in live.values()}
+        return [self._registry_stubs[live[slot]] for slot in sorted(live)]
+
+    def _call(self, replay, method: str, request):
         try:
-            return getattr(self.replays[shard], method)(request, timeout=30, wait_for_ready=True)
+            return getattr(replay, method)(request, timeout=30, wait_for_ready=True)
         except grpc.RpcError as exc:
             self.ctx.count_client_error(f"/muzero.v1.Replay/{method}", exc)
             if refused_for_good(exc):
@@ -72,14 +91,26 @@ class ReanalyzeService:
         log.info("reanalyze: waiting for the learner's first weights")
         if self.weights.wait_first() is None:
             return
+        try:
+            self._loop(params, rng)
+        finally:
+            if self.membership is not None:
+                self.membership.close()
+
+    def _loop(self, params: SearchParams, rng: np.random.Generator) -> None:
         backoff = Backoff(0.2, 5.0)
         told_off = False
-        shard = -1
+        turn = -1
         while not self.stop.is_set():
-            shard = (shard + 1) % len(self.replays)
+            shards = self.shards()
+            if not shards:  # no replica holds a live slot yet (or all are away)
+                self.stop.wait(IDLE_WAIT_S)
+                continue
+            turn = (turn + 1) % len(shards)
+            replay = shards[turn]
             snapshot = self.weights.snapshot
             self.metrics.version.set(snapshot.version)
-            picked = self._call(shard, "GetGameForReanalysis", pb.ReanalysisRequest(
+            picked = self._call(replay, "GetGameForReanalysis", pb.ReanalysisRequest(
                 fingerprint=self.fingerprint, training_step=snapshot.training_step))
             if picked is None:
                 backoff.wait(self.stop)
@@ -103,7 +134,7 @@ class ReanalyzeService:
             started = time.perf_counter()
             policies, values, boot = reanalyse(snapshot.weights, obs, params, rng, kept)
             elapsed = time.perf_counter() - started
-            done = self._call(shard, "UpdateTargets", pb.UpdateTargetsRequest(
+            done = self._call(replay, "UpdateTargets", pb.UpdateTargetsRequest(
                 fingerprint=self.fingerprint, game_id=picked.game_id, policies=encode_array(policies),
                 root_values=encode_array(values), bootstrap_value=boot,
                 training_step=snapshot.training_step))

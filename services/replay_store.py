@@ -7,6 +7,8 @@ Layout under a key prefix P (one run per prefix; standalone Redis):
   P:keys        hash: game key -> id, so that a retried AddGames stores nothing twice
   P:positions   counter: the stored games' positions (sum of their `length`), for the position cap
   P:next_id     counter; P:counters hash of totals; P:fingerprint the run's config fingerprint
+  P:index_epoch counter: index rebuilds, so that each index numbers its positions apart (replay.py)
+  P:probe       string: what the replay's health loop writes to learn that Redis takes writes
 
 A game is written, indexed and the window trimmed (oldest first, beyond max_games games or
 max_positions positions) by one Lua script, so a crash leaves either the whole game or none of
@@ -16,6 +18,8 @@ from __future__ import annotations
 
 import json
 import logging
+import re
+import time
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 
@@ -94,14 +98,21 @@ return 1
 
 # SETRANGE creates a missing key: checked in the same atomic step, so that a priority update
 # racing an eviction cannot recreate P:prio:<id> of a game that is gone (an orphan for ever).
-# ARGV: game id, byte offset, float32 bytes, repeated; returns the positions written.
+# ARGV[1] game ids and ARGV[2] byte offsets, decimal and space-separated; ARGV[3] the float32
+# bytes, 4 per position. Three arguments whatever the batch size: building and packing three
+# per position (384 at batch 128) cost the replay more CPU than sampling the batch.
+# Returns the positions written.
 UPDATE_PRIORITIES = """
 local p = KEYS[1]
-local written = 0
-for i = 1, #ARGV, 3 do
-  local key = p .. ':prio:' .. ARGV[i]
+local values = ARGV[3]
+local offsets = {}
+for o in string.gmatch(ARGV[2], '%d+') do offsets[#offsets + 1] = tonumber(o) end
+local written, i = 0, 0
+for id in string.gmatch(ARGV[1], '%d+') do
+  i = i + 1
+  local key = p .. ':prio:' .. id
   if redis.call('EXISTS', key) == 1 then
-    redis.call('SETRANGE', key, tonumber(ARGV[i + 1]), ARGV[i + 2])
+    redis.call('SETRANGE', key, offsets[i], string.sub(values, 4 * i - 3, 4 * i))
     written = written + 1
   end
 end
@@ -114,14 +125,46 @@ _TARGET_OUTCOMES = {0: TARGETS_EVICTED, 1: TARGETS_UPDATED, 2: TARGETS_STALE}
 
 class StoreUnavailable(ConnectionError):
     """Redis cannot be reached (or answered with an error): retry later."""
+    reason = "redis_unreachable"  # the health problem it is reported as
 
 
 class StoreFull(StoreUnavailable):
     """Redis refused a write: it is at maxmemory (with an eviction policy that keeps keys)."""
+    reason = "redis_full"
+
+
+class StoreReadOnly(StoreUnavailable):
+    """Redis is a replica (REPLICAOF, or a failover demoted it): it answers reads, refuses writes."""
+    reason = "redis_readonly"
+
+
+class StorePersistenceFailed(StoreUnavailable):
+    """Redis refuses writes (MISCONF) because it cannot persist them: its RDB snapshot or its
+    append-only file failed (a full or unwritable disk) and stop-writes-on-bgsave-error is on."""
+    reason = "redis_misconfigured_persistence"
+
+
+# a MISCONF error, alone or inside a pipeline's ("Command # 1 (...) of pipeline caused error: ...")
+_MISCONF = re.compile(r"(^|error: )MISCONF ")
+_PIPELINE_PREFIX = re.compile(r"^Command # \d+ \(.*\) of pipeline caused error: ", re.DOTALL)
+
+
+def _said(exc: Exception) -> str:
+    """What Redis said, without the pipelined command (which quotes a game's bytes)."""
+    return _PIPELINE_PREFIX.sub("", str(exc))[:500]
 
 
 class FingerprintMismatch(RuntimeError):
     """Redis holds games of a run with a different config under this prefix."""
+
+
+@dataclass(frozen=True)
+class OrderTail:
+    """What the end of P:order looks like: its length, its last entry and P:next_id, raw (an
+    entry written by hand may not be a number). The index is right when these match its own."""
+    length: int
+    last: bytes | None
+    next_id: bytes | None
 
 
 @dataclass
@@ -160,8 +203,17 @@ class RedisReplayStore:
             return fn(*args)
         except redis.exceptions.OutOfMemoryError as exc:
             raise StoreFull(f"Redis is out of memory ({exc}): free memory or raise its maxmemory") from exc
+        except redis.exceptions.ReadOnlyError as exc:
+            raise StoreReadOnly(f"Redis is a read-only replica ({_said(exc)}): point --redis-url at the "
+                                "primary, or run REPLICAOF NO ONE on it") from exc
         except (redis.ConnectionError, redis.TimeoutError, redis.BusyLoadingError) as exc:
             raise StoreUnavailable(f"Redis unavailable: {exc}") from exc
+        except redis.ResponseError as exc:
+            if _MISCONF.search(str(exc)):
+                raise StorePersistenceFailed(
+                    f"Redis refuses writes, it cannot persist them ({_said(exc)}): fix its disk (see its "
+                    "log and INFO persistence)") from exc
+            raise
 
     def ping(self) -> str | None:
         """None when Redis answers, else what went wrong (connection refused, bad password...)."""
@@ -170,6 +222,41 @@ class RedisReplayStore:
             return None
         except redis.RedisError as exc:
             return f"{type(exc).__name__}: {exc}"
+
+    def check_writable(self) -> None:
+        """Raises the StoreUnavailable that says why Redis takes no writes now (unreachable, a
+        replica, a persistence error, full), else returns: a real write, since a replica or a
+        MISCONF Redis answers reads (and, as a replica, PING) as if all were well."""
+        self._call(self.client.set, self._key("probe"), repr(time.time()), 60)
+
+    def fingerprint_state(self, fingerprint: dict) -> str:
+        """'ours', 'missing' (Redis lost it: wiped, or a new server without our files) or
+        'foreign' (another run's fingerprint under this prefix)."""
+        stored = self._call(self.client.get, self._key("fingerprint"))
+        if stored is None:
+            return "missing"
+        ours = stored.decode(errors="replace") == json.dumps(fingerprint, sort_keys=True)
+        return "ours" if ours else "foreign"
+
+    def order_tail(self) -> OrderTail:
+        """LLEN and LINDEX -1 of P:order and P:next_id, at one instant (MULTI)."""
+        def read() -> list:
+            pipe = self.client.pipeline(transaction=True)
+            pipe.llen(self._key("order"))
+            pipe.lindex(self._key("order"), -1)
+            pipe.get(self._key("next_id"))
+            return pipe.execute()
+        length, last, next_id = self._call(read)
+        return OrderTail(int(length), last, next_id)
+
+    def next_index_epoch(self, after: int | None) -> int:
+        """A number no earlier index of this prefix had (0 for the first): INCR of P:index_epoch,
+        above `after` (this process's last) where Redis lost the counter (a wiped Redis)."""
+        epoch = int(self._call(self.client.incr, self._key("index_epoch"))) - 1
+        if after is not None and epoch <= after:
+            epoch = after + 1
+            self._call(self.client.set, self._key("index_epoch"), epoch + 1)
+        return epoch
 
     def claim_fingerprint(self, fingerprint: dict) -> None:
         """Record the run's fingerprint, or refuse if the prefix holds another run's games."""
@@ -185,9 +272,9 @@ class RedisReplayStore:
                                       f"({'; '.join(diff)}); use another --redis-prefix")
 
     def add_games(self, games: list[tuple[str, GameRecord, str, int]]) -> list[AddResult]:
-        """Store (key, game, actor_id, weights_version) tuples; each one all or nothing."""
+        """Store (key, game, actor_id, weights_version, ...) tuples; each one all or nothing."""
         calls = []
-        for key, game, actor_id, version in games:
+        for key, game, actor_id, version, *_ in games:  # the replay adds its value targets
             raw_priorities = game.priorities if game.priorities is not None else np.zeros(game.length)
             calls.append((
                 key, _f32(game.observations), np.ascontiguousarray(game.actions, "<i8").tobytes(),
@@ -216,14 +303,26 @@ class RedisReplayStore:
         a Redis written by older code)."""
         return int(self._call(self._stored_positions, [self.prefix]))
 
-    def game_ids(self) -> list[int]:
-        return [int(x) for x in self._call(self.client.lrange, self._key("order"), 0, -1)]
+    def game_ids(self, on_bad_entry: Callable[[bytes], None] | None = None) -> list[int]:
+        """The ids in P:order, oldest first. An entry that is no game id (written by hand, or by
+        something else) is passed to `on_bad_entry` and skipped (raised without one), so that one
+        bad entry cannot stop the replay at every start."""
+        ids = []
+        for raw in self._call(self.client.lrange, self._key("order"), 0, -1):
+            if raw.isdigit() and len(raw) < 19:  # ids INCR hands out: decimal, positive, int64
+                ids.append(int(raw))
+            elif on_bad_entry is None:
+                raise ValueError(f"{self._key('order')} holds {raw[:40]!r}, not a game id")
+            else:
+                on_bad_entry(raw)
+        return ids
 
-    def load(self, chunk: int = 256, on_undecodable: Callable[[int, Exception], None] | None = None
-             ) -> Iterator[tuple[int, GameRecord]]:
+    def load(self, chunk: int = 256, on_undecodable: Callable[[int, Exception], None] | None = None,
+             on_bad_entry: Callable[[bytes], None] | None = None) -> Iterator[tuple[int, GameRecord]]:
         """Every stored game, oldest first, with its stored priorities. A game whose fields do not
-        decode is passed to `on_undecodable` and skipped (raised without one)."""
-        ids = self.game_ids()
+        decode is passed to `on_undecodable` and skipped (raised without one); so is an entry of
+        the order list that is no game id, to `on_bad_entry`."""
+        ids = self.game_ids(on_bad_entry)
         for start in range(0, len(ids), chunk):
             part = ids[start:start + chunk]
             pipe = self.client.pipeline(transaction=False)
@@ -260,10 +359,9 @@ class RedisReplayStore:
         """Write priorities of positions whose game is still stored; returns how many."""
         if not len(game_ids):
             return 0
-        args: list[object] = []
-        for gid, t, v in zip(game_ids.tolist(), offsets.tolist(), values.astype("<f4")):
-            args += [gid, 4 * t, v.tobytes()]
-        return int(self._call(self._update_priorities, [self.prefix], args))
+        ids = " ".join(map(str, np.asarray(game_ids, np.int64).tolist()))
+        byte_offsets = " ".join(map(str, (4 * np.asarray(offsets, np.int64)).tolist()))
+        return int(self._call(self._update_priorities, [self.prefix], [ids, byte_offsets, _f32(values)]))
 
     def update_targets(self, game_id: int, policies: np.ndarray, root_values: np.ndarray,
                        bootstrap_value: float, training_step: int) -> str:

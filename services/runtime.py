@@ -57,6 +57,31 @@ def transport_limit(max_message_bytes: int) -> int:
     return max_message_bytes + min(max_message_bytes, 4 << 20)
 
 
+# What a call's unread body may cost. With gRPC's bandwidth-delay probe on, an HTTP/2 stream's
+# receive window grows towards the whole body even while nothing reads it (measured: 48
+# connections of unauthenticated 60 MB calls took a server from 41 to 150 MB; with it off, to
+# 46 MB). Off, a stream's window stays at HTTP/2's 64 KiB; on loopback a 32 MB call took as long
+# (0.34 s against 0.40 s), over a network the window costs throughput on long round trips.
+# Streams per connection are capped too (each may hold a window's worth).
+MAX_STREAMS_PER_CONNECTION = 32
+UNREAD_BODY_LIMITS = [("grpc.http2.bdp_probe", 0),
+                      ("grpc.max_concurrent_streams", MAX_STREAMS_PER_CONNECTION)]
+# Health needs no token, so its body is the one an unauthenticated caller can make a service
+# read: one at a time (the transport's buffer and its bytes in Python: twice the transport
+# limit), a check waiting at most HEALTH_WAIT_S for its turn (a probe's body is read in
+# microseconds), and one over HEALTH_REQUEST_BYTES is never decoded.
+HEALTH_READERS = 1
+HEALTH_WAIT_S = 0.5
+HEALTH_REQUEST_BYTES = 4096
+
+
+def unauthenticated_bound(request_limit: int) -> int:
+    """The most unauthenticated callers can make a service hold, in bytes, whatever the number
+    of connections and calls: one health body at a time, kept by the transport, copied once
+    into Python and retained by the allocator's per-thread arenas (measured 3.8x the body),
+    plus buffers. Replay at --max-message-mb 64: 320 MiB; the others (1 MiB requests): 56 MiB."""
+    return 4 * transport_limit(request_limit) + (48 << 20)
+
 UNPARSED = object()  # what a refused call gets as its request (None would read as a parse failure)
 
 
@@ -64,16 +89,25 @@ def _unparsed(data: bytes) -> object:
     return UNPARSED
 
 
-def _same_kind(handler: grpc.RpcMethodHandler, unary: Callable, stream: Callable,
-               parse: bool = True) -> grpc.RpcMethodHandler:
-    """A handler of the same kind as `handler`, running `unary` or `stream` instead; with
-    parse=False the request body is never deserialised."""
-    common = {"request_deserializer": handler.request_deserializer if parse else _unparsed,
-              "response_serializer": handler.response_serializer}
+def _handler_like(handler: grpc.RpcMethodHandler, unary: Callable, stream: Callable, *,
+                  unread: bool = False, deserializer: Callable | None = None) -> grpc.RpcMethodHandler:
+    """A handler of the same kind as `handler` (unary or server-streaming answers), running
+    `unary` or `stream` instead. With `unread` it answers before reading the request, or without
+    ever reading it: gRPC's Python server reads a unary call's whole body (up to the transport
+    limit) before any handler runs; served as request-streaming instead (the wire is the same for
+    a unary caller), it reads a message only when the handler takes one from the request
+    iterator, which `unary`/`stream` then get; with no `deserializer` it is never decoded."""
+    serializer = handler.response_serializer
+    if not unread:
+        common = {"request_deserializer": handler.request_deserializer, "response_serializer": serializer}
+        kinds = (grpc.unary_unary_rpc_method_handler, grpc.unary_stream_rpc_method_handler)
+    else:
+        common = {"request_deserializer": deserializer or _unparsed, "response_serializer": serializer}
+        kinds = (grpc.stream_unary_rpc_method_handler, grpc.stream_stream_rpc_method_handler)
     if handler.unary_unary:
-        return grpc.unary_unary_rpc_method_handler(unary, **common)
+        return kinds[0](unary, **common)
     if handler.unary_stream:
-        return grpc.unary_stream_rpc_method_handler(stream, **common)
+        return kinds[1](stream, **common)
     raise NotImplementedError("only unary requests are served")
 
 
@@ -84,13 +118,42 @@ class _ServerInterceptor(grpc.ServerInterceptor):
         self.expected = f"Bearer {token}".encode() if token else None
         self.errors = errors
         self.max_message_bytes = max_message_bytes
+        self.health_readers = threading.BoundedSemaphore(HEALTH_READERS)
+
+    def _health(self, method: str, handler: grpc.RpcMethodHandler) -> grpc.RpcMethodHandler:
+        """Health's bodies are read HEALTH_READERS at a time; a check that does not get its turn
+        within HEALTH_WAIT_S is refused before its body is read. Watch (not served) reads none."""
+        def refuse(context, code: grpc.StatusCode, why: str) -> None:
+            self.errors.labels(side="server", method=method, code=code.name).inc()
+            context.abort(code, why)
+
+        def decode(data: bytes):
+            return None if len(data) > HEALTH_REQUEST_BYTES else handler.request_deserializer(data)
+
+        def check(requests, context):
+            if not self.health_readers.acquire(timeout=HEALTH_WAIT_S):
+                refuse(context, grpc.StatusCode.RESOURCE_EXHAUSTED, "too many health checks at once: retry")
+            try:
+                request = next(requests, None)
+            finally:
+                self.health_readers.release()
+            if request is None:
+                refuse(context, grpc.StatusCode.INVALID_ARGUMENT,
+                       f"no HealthCheckRequest of at most {HEALTH_REQUEST_BYTES} bytes sent")
+            return handler.unary_unary(request, context)
+
+        def watch(requests, context) -> Iterator:
+            yield from handler.unary_stream(UNPARSED, context)
+        return _handler_like(handler, check, watch, unread=True, deserializer=decode)
 
     def intercept_service(self, continuation, details):
         handler = continuation(details)
         if handler is None:
             return None
         method = details.method
-        if self.expected is not None and not method.startswith(HEALTH_PREFIX):
+        if method.startswith(HEALTH_PREFIX):
+            return self._health(method, handler)
+        if self.expected is not None:
             supplied = dict(details.invocation_metadata).get("authorization", "")
             if not hmac.compare_digest(supplied.encode(), self.expected):
                 def deny(request, context):
@@ -101,8 +164,9 @@ class _ServerInterceptor(grpc.ServerInterceptor):
                 def deny_stream(request, context) -> Iterator:
                     deny(request, context)
                     yield from ()
-                # refused before the body is parsed: an unauthenticated peer costs no decoding
-                return _same_kind(handler, deny, deny_stream, parse=False)
+                # refused before the body is read: an unauthenticated call costs the transport's
+                # flow-control window (64 KiB, BDP_PROBE off), not the body it sends
+                return _handler_like(handler, deny, deny_stream, unread=True)
         behavior = handler.unary_unary or handler.unary_stream
 
         def count(context) -> None:
@@ -134,7 +198,7 @@ class _ServerInterceptor(grpc.ServerInterceptor):
                 yield from behavior(request, context)
             finally:
                 count(context)
-        return _same_kind(handler, unary, stream)
+        return _handler_like(handler, unary, stream)
 
 
 class CheckOnlyHealth(health.HealthServicer):
@@ -165,23 +229,26 @@ class ServiceRuntime:
 
     def __init__(self, name: str, bind: str, grpc_port: int, metrics_port: int | None,
                  security: Security, max_message_bytes: int, registry: CollectorRegistry | None = None,
-                 workers: int = 16, max_request_bytes: int | None = None) -> None:
+                 workers: int = 16, max_request_bytes: int | None = None,
+                 executor: futures.Executor | None = None) -> None:
         """`max_message_bytes` bounds what it sends (batches, weights); `max_request_bytes`
         (default the same) what it receives: gRPC's Python server takes a request's whole body
         before any handler (the token check included) runs, so this is what one unauthenticated
-        call can make it hold."""
+        call can make it hold. `executor`: the server's thread pool (default `workers` threads
+        in one FIFO pool; replay's keeps threads of its own for the learner's calls)."""
         self.name = name
         request_limit = max_message_bytes if max_request_bytes is None else max_request_bytes
         self.registry = registry or CollectorRegistry()
         self.grpc_errors = Counter("muzero_grpc_errors_total", "gRPC calls that ended with a non-OK code",
                                    ["side", "method", "code"], registry=self.registry)
         self.server = grpc.server(
-            futures.ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"{name}-grpc"),
+            executor or futures.ThreadPoolExecutor(max_workers=workers, thread_name_prefix=f"{name}-grpc"),
             interceptors=[_ServerInterceptor(security.token, self.grpc_errors, request_limit)],
             # No SO_REUSEPORT (gRPC's default on Linux): a second server on a taken port would
             # bind too and silently get half of the first one's calls; here it fails to start.
             options=[("grpc.max_receive_message_length", transport_limit(request_limit)),
-                     ("grpc.max_send_message_length", max_message_bytes), ("grpc.so_reuseport", 0)])
+                     ("grpc.max_send_message_length", max_message_bytes), ("grpc.so_reuseport", 0),
+                     *UNREAD_BODY_LIMITS])
         self.wait_slots = WaitSlots.for_pool(workers)  # calls that may wait while holding a thread
         self.health = CheckOnlyHealth()
         health_pb2_grpc.add_HealthServicer_to_server(self.health, self.server)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import logging
+import os
 import signal
 import threading
+import time
 
 from muzero_core.networks import NetworkShape
 from muzero_core.self_play import env_spaces
@@ -13,13 +15,16 @@ from services.context import ServiceContext
 from services.evaluator import EvaluatorService
 from services.learner import LearnerService
 from services.metrics import ReplayMetrics
+from services.parent_death import EXIT_WITH_PARENT_ENV
+from services.priority_pool import SplitThreadPool
 from services.reanalyze import ReanalyzeService
-from services.replay import ReplayServicer
+from services.replay import ReplayServicer, fingerprint_record
 from services.replay_store import FingerprintMismatch, RedisReplayStore, StoreUnavailable
 from services.runtime import Backoff, ServiceRuntime
 from services.settings import ServiceSettings
+from services.shard_registry import claim_replay_slot
 from services.wire import muzero_pb2_grpc as pb_grpc
-from services.wire.fingerprint import FIELDS, make_fingerprint
+from services.wire.fingerprint import make_fingerprint
 
 log = logging.getLogger("muzero.serve")
 
@@ -31,16 +36,45 @@ WORKERS = {"replay": 32, "learner": 32, "evaluator": 8, "actor": 4, "reanalyze":
 SMALL_REQUEST_BYTES = 1 << 20
 
 
+# `muzero up`'s services (MUZERO_EXIT_WITH_PARENT=1, set by services/launcher.py) end with it: a
+# thread notices when this process is reparented (its starter is gone, SIGKILLed say; the
+# kernel's parent-death signal, parent_death.py, sends a SIGTERM at the same time), stops the
+# service as on a SIGTERM and exits within ORPHAN_EXIT_S whatever is left to do: nobody is left
+# to stop it, and a second `muzero up` on the folder waits for it (folder_lock.py). Polled, not
+# only signalled: the signal follows the starter's threads, the first of which to end sends it
+# while the process still lives.
+ORPHAN_POLL_S = 0.5
+ORPHAN_EXIT_S = 5.0
+
+
+def _exit_with_parent(stop: threading.Event, parent: int) -> None:
+    while os.getppid() == parent:
+        time.sleep(ORPHAN_POLL_S)
+    log.warning("the process that started this one (pid %d) is gone: shutting down, exiting within %.0f s",
+                parent, ORPHAN_EXIT_S)
+    stop.set()
+    time.sleep(ORPHAN_EXIT_S)
+    log.error("%.0f s after its parent (pid %d) went: exiting now", ORPHAN_EXIT_S, parent)
+    logging.shutdown()
+    os._exit(1)
+
+
 def _install_signal_handlers(stop: threading.Event) -> None:
     def handler(signum, frame) -> None:
         log.info("received %s: shutting down", signal.Signals(signum).name)
         stop.set()
     signal.signal(signal.SIGTERM, handler)
     signal.signal(signal.SIGINT, handler)
+    if os.environ.get(EXIT_WITH_PARENT_ENV) == "1":
+        threading.Thread(target=_exit_with_parent, args=(stop, os.getppid()), name="exit-with-parent",
+                         daemon=True).start()
 
 
 def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprint, obs_dim: int,
                   actions: int) -> int:
+    settings = claim_replay_slot(settings, runtime)  # this replica's shard (shard_registry.py)
+    if settings is None:  # stopped while waiting for Redis or a slot
+        return 0
     config = settings.config
     store = RedisReplayStore(settings.redis_url, settings.redis_prefix, config.replay_buffer_size,
                              obs_dim, actions)
@@ -52,42 +86,29 @@ def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprin
         backoff.wait(runtime.stop_event)
         if runtime.stop_event.is_set():
             return 0
-    try:
-        store.claim_fingerprint({name: _plain(getattr(fingerprint, name)) for name in FIELDS})
-    except FingerprintMismatch as exc:
-        log.error("%s", exc)
-        return 2
     servicer = ReplayServicer(config, fingerprint, store, metrics, board=runtime.board,
                               slots=runtime.wait_slots)
-    while True:
+    while True:  # both write: a read-only replica, or a Redis that cannot persist, is waited for
         try:
+            store.claim_fingerprint(fingerprint_record(fingerprint))
             servicer.rebuild()
             break
+        except FingerprintMismatch as exc:
+            log.error("%s", exc)
+            return 2
         except StoreUnavailable as exc:
-            log.warning("Redis went away while rebuilding the index (%s): retrying", exc)
+            log.warning("Redis cannot be used yet (%s): retrying", exc)
             backoff.wait(runtime.stop_event)
             if runtime.stop_event.is_set():
                 return 0
     metrics.redis_up.set(1)
     pb_grpc.add_ReplayServicer_to_server(servicer, runtime.server)
     runtime.start(GRPC_SERVICE_NAMES["replay"])
-    serving = True
-    while not runtime.stop_event.wait(2.0):  # health follows Redis (a full one: see ReplayServicer)
-        problem = store.ping()
-        up = problem is None
-        metrics.redis_up.set(int(up))
-        if up != serving:
-            if up:
-                runtime.board.clear("redis_unreachable")
-                log.warning("Redis is back")
-            else:
-                runtime.board.report("redis_unreachable", f"Redis is unreachable: {problem}")
-            serving = up
+    # health follows Redis: reachable and taking writes (not a replica, not MISCONF, not full),
+    # still holding this run (its fingerprint), and the index matching it (ReplayServicer)
+    while not runtime.stop_event.wait(2.0):
+        servicer.check_redis()
     return 0
-
-
-def _plain(value):
-    return list(value) if not isinstance(value, (str, int, float, bool)) else value
 
 
 def serve(settings: ServiceSettings) -> int:
@@ -98,7 +119,10 @@ def serve(settings: ServiceSettings) -> int:
     runtime = ServiceRuntime(settings.service, settings.bind, settings.grpc_port, settings.metrics_port,
                              settings.security, settings.max_message_bytes, workers=WORKERS[settings.service],
                              max_request_bytes=(settings.max_message_bytes if settings.service == "replay"
-                                                else SMALL_REQUEST_BYTES))
+                                                else SMALL_REQUEST_BYTES),
+                             # sampling first: the learner's calls never queue behind 64 pushes
+                             executor=(SplitThreadPool(WORKERS["replay"], thread_name_prefix="replay-grpc")
+                                       if settings.service == "replay" else None))
     _install_signal_handlers(runtime.stop_event)
     code = 0
     try:

@@ -17,6 +17,8 @@ class WaitSlots:
     def __init__(self, limit: int) -> None:
         self.limit = limit
         self._free = threading.BoundedSemaphore(limit)
+        self._lock = threading.Lock()
+        self.in_use = 0  # slots held now: the calls waiting (for a test or a gauge to watch)
 
     @classmethod
     def for_pool(cls, workers: int) -> WaitSlots:
@@ -27,10 +29,15 @@ class WaitSlots:
     def slot(self) -> Iterator[bool]:
         """True while this call holds a slot and may wait; False: answer without waiting."""
         held = self._free.acquire(blocking=False)
+        if held:
+            with self._lock:
+                self.in_use += 1
         try:
             yield held
         finally:
             if held:
+                with self._lock:
+                    self.in_use -= 1
                 self._free.release()
 
 

@@ -21,6 +21,8 @@ from services.wire.codec import WireError, decode_state_dict
 log = logging.getLogger("muzero.weights")
 
 POLL_WAIT_S = 5.0
+WAITING_LOG_S = 30.0  # while no weights have come, what the learner answers is logged this often
+WAITING = "waiting_for_weights"  # the health problem while there are none to play with
 
 
 @dataclass(frozen=True)
@@ -45,6 +47,7 @@ class WeightsFollower:
         self.snapshot: Snapshot | None = None
         self.newest_version = 0  # the learner's newest, as last heard
         self.first = threading.Event()
+        self.heard = "no answer from the learner yet"  # what it last said, while we wait
         self._template = MuZeroNetwork(shape)
         self.board = board  # told when the learner refuses us or this thread dies
         self.thread = (essential_thread(board, "weights", self._run) if board is not None
@@ -62,10 +65,22 @@ class WeightsFollower:
             self.stop.set()
 
     def wait_first(self) -> Snapshot | None:
-        """Block until the first weights arrive (or stop); None if stopped first."""
+        """Block until the first weights arrive (or stop); None if stopped first. Meanwhile the
+        health says so (NOT_SERVING, reason waiting_for_weights, with what the learner answers)
+        and the log repeats it every WAITING_LOG_S: a learner that never publishes is seen."""
+        since = time.monotonic()
+        logged = since - WAITING_LOG_S  # at once, then every WAITING_LOG_S
         while not self.first.wait(1.0):
             if self.stop.is_set():
                 return None
+            detail = f"no weights yet after {time.monotonic() - since:.0f} s: {self.heard}"
+            if self.board is not None:
+                self.board.report(WAITING, detail, degraded=True)
+            if time.monotonic() - logged >= WAITING_LOG_S:
+                log.warning("waiting for the learner's first weights: %s", detail)
+                logged = time.monotonic()
+        if self.board is not None:
+            self.board.clear(WAITING)
         return self.snapshot
 
     def _run(self) -> None:
@@ -86,9 +101,13 @@ class WeightsFollower:
                     self._give_up(f"the learner refuses us ({code.name}): {exc.details()}")
                     return
                 log.warning("learner unavailable (%s); keeping weights version %d", code.name, since)
+                self.heard = f"the learner is unreachable ({code.name})"
                 backoff.wait(self.stop)
                 continue
             self.newest_version = max(self.newest_version, reply.version)
+            if not reply.updated:
+                self.heard = (f"the learner answers version {reply.version}" +
+                              (" (nothing published yet)" if reply.version == 0 else ""))
             if not reply.updated and time.monotonic() - asked < POLL_WAIT_S / 2:
                 backoff.wait(self.stop)  # answered without waiting: the learner had no room to hold us
                 continue

@@ -4,6 +4,7 @@ CLI, the stack's own Prometheus (through its published port on 127.0.0.1) and it
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 import shutil
@@ -17,8 +18,10 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TypeVar
 
+import pytest
 from service_helpers import wait_for
-from test_deploy_files import compose_binary
+
+from muzero_cli.compose_plugin import ComposePluginError, ensure_compose_plugin
 
 REPO = Path(__file__).resolve().parents[1]
 COMPOSE_FILE = REPO / "docker-compose.yml"
@@ -84,6 +87,17 @@ class Engine:
             self.started.wait(timeout=30)
 
 
+@functools.cache
+def docker_compose() -> list[str]:
+    """`docker compose`, as a user types it: the set-up (`muzero images`) links the compose-go
+    binary in as the CLI plugin where the engine's packages lack one."""
+    try:
+        ensure_compose_plugin()
+    except ComposePluginError as exc:
+        pytest.skip(str(exc))
+    return ["docker", "compose"]
+
+
 def compose_env(extra: dict[str, str]) -> dict[str, str]:
     """This environment without the stack's own variables (a developer's exports), plus `extra`."""
     base = {k: v for k, v in os.environ.items()
@@ -98,7 +112,7 @@ class ComposeProject:
     files: list[Path] = field(default_factory=list)  # added to docker-compose.yml, in order
 
     def run(self, *args: str, check: bool = True, timeout: float = 300) -> subprocess.CompletedProcess:
-        command = [compose_binary(), "-p", self.name, "-f", str(COMPOSE_FILE)]
+        command = [*docker_compose(), "-p", self.name, "-f", str(COMPOSE_FILE)]
         for path in self.files:
             command += ["-f", str(path)]
         command += args

@@ -23,7 +23,7 @@ from muzero_core.game import GameRecord
 from services.local_redis import LocalRedis
 from services.metrics import ReplayMetrics
 from services.ports import free_port
-from services.replay import ReplayServicer
+from services.replay import ReplayServicer, fingerprint_record
 from services.replay_store import RedisReplayStore
 from services.runtime import Security, ServiceRuntime, connect
 from services.wire import muzero_pb2 as pb
@@ -182,15 +182,21 @@ class ReplayUnderTest:
 @contextlib.contextmanager
 def replay_server(redis_url: str, overrides: list[str] = (), security: Security = NO_SECURITY,
                   client_security: Security | None = None, max_message_bytes: int = 8 << 20,
-                  insert_wait_s: float = 10.0) -> Iterator[ReplayUnderTest]:
-    """A replay service on real gRPC over loopback and real Redis (its own key prefix)."""
+                  insert_wait_s: float = 10.0, prefix: str | None = None,
+                  as_served: bool = False) -> Iterator[ReplayUnderTest]:
+    """A replay service on real gRPC over loopback and real Redis, on its own key prefix (cleared
+    after) or on `prefix` (kept: a second server on it is a restarted replay). `as_served`: as
+    `muzero serve replay` builds it, the fingerprint claimed and problems on the health board."""
     config = load_config("cartpole", list(overrides))
     fingerprint = make_fingerprint(config, 4, 2)
-    prefix = f"test-{uuid.uuid4().hex[:8]}"
+    keep = prefix is not None
+    prefix = prefix or f"test-{uuid.uuid4().hex[:8]}"
     store = RedisReplayStore(redis_url, prefix, config.replay_buffer_size, 4, 2)
+    if as_served:
+        store.claim_fingerprint(fingerprint_record(fingerprint))
     runtime = ServiceRuntime("replay", "127.0.0.1", 0, None, security, max_message_bytes)
     servicer = ReplayServicer(config, fingerprint, store, ReplayMetrics(runtime.registry),
-                              insert_wait_s=insert_wait_s)
+                              insert_wait_s=insert_wait_s, **({"board": runtime.board} if as_served else {}))
     servicer.rebuild()
     pb_grpc.add_ReplayServicer_to_server(servicer, runtime.server)
     runtime.start(["muzero.v1.Replay"])
@@ -201,7 +207,8 @@ def replay_server(redis_url: str, overrides: list[str] = (), security: Security 
     finally:
         channel.close()
         runtime.stop(0.5)
-        store.clear()
+        if not keep:
+            store.clear()
 
 
 def make_game(length: int, tag: float, rng: np.random.Generator) -> GameRecord:

@@ -73,6 +73,7 @@ class FrameCounter(gym.Wrapper):
         return self.env.step(action)
 
 
+@pytest.mark.slow  # LunarLander episodes, ~40 s
 def test_an_evaluation_returns_the_frames_reward(monkeypatch) -> None:
     torch.manual_seed(0)
     config = load_config("cartpole", ["num_simulations=4", "action_repeat=3", "max_episode_steps=40"])

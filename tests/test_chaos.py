@@ -198,6 +198,7 @@ def test_the_learner_check_finds_a_reused_version_and_a_resume_below_a_checkpoin
     assert longest_stall(good, 0.0, 5.0) == 3.0  # from 2.0 (its last growth; a resume is none) to 5.0
 
 
+@pytest.mark.slow  # minutes of faults on a whole stack
 def test_services_and_redis_killed_and_frozen_lose_nothing_and_recover(tmp_path) -> None:
     settings = ChaosSettings(seconds=CHAOS_S, actors=4, seed=0, min_progress_steps=100)
     run = ChaosRun(tmp_path, settings, OVERRIDES, prefix=f"chaos-{uuid.uuid4().hex[:8]}")
@@ -218,6 +219,7 @@ def test_services_and_redis_killed_and_frozen_lose_nothing_and_recover(tmp_path)
     assert run.redis.process.poll() is not None
 
 
+@pytest.mark.slow  # minutes of faults on a whole stack
 def test_up_restarts_a_killed_learner_and_its_own_redis_and_still_stops_on_ctrl_c(tmp_path) -> None:
     """`muzero up` itself: the learner and the run's own redis-server SIGKILLed, both come back
     (same ports), training goes on, and Ctrl-C still stops everything with exit code 0."""
@@ -244,13 +246,18 @@ def test_up_restarts_a_killed_learner_and_its_own_redis_and_still_stops_on_ctrl_
         learner_pid = int(re.search(r"learner: pid (\d+),", said()).group(1))
         os.kill(learner_pid, signal.SIGKILL)
         redis_port = int(re.search(r"started redis-server on 127\.0\.0\.1:(\d+)", said()).group(1))
-        redis_pid = int(redis.Redis(port=redis_port).info("server")["process_id"])
+        password = (tmp_path / "redis" / "password").read_text().strip()  # the run's own
+
+        def own_redis() -> redis.Redis:
+            return redis.Redis(port=redis_port, password=password)
+        redis_pid = int(own_redis().info("server")["process_id"])
         os.kill(redis_pid, signal.SIGKILL)
         wait_for(lambda: "learner exited with code -9: restarting in 0.5 s (1st restart" in said()
                  and "redis exited with code -9: restarting" in said(), 30, "both deaths noticed",
                  problem=lambda: said()[-3000:])
-        wait_for(lambda: ping(f"redis://127.0.0.1:{redis_port}/0", 1.0) is None, 30, "Redis back on its port")
-        assert int(redis.Redis(port=redis_port).info("server")["process_id"]) != redis_pid
+        wait_for(lambda: ping(f"redis://:{password}@127.0.0.1:{redis_port}/0", 1.0) is None, 30,
+                 "Redis back on its port")
+        assert int(own_redis().info("server")["process_id"]) != redis_pid
         before = learner_step()
         wait_for(lambda: learner_step() > max(before, 20), 180, "the restarted learner to train",
                  interval=1.0, problem=lambda: said()[-3000:])
@@ -263,3 +270,26 @@ def test_up_restarts_a_killed_learner_and_its_own_redis_and_still_stops_on_ctrl_
     assert children_alive(text) == []  # every pid it started, restarted ones included, stopped
     assert "stopped the run's redis-server" in text
     assert re.search(r"actors: \d+ games pushed in all, 0 finished games unacknowledged", text), text[-2000:]
+
+
+@pytest.mark.slow  # minutes of faults on a whole stack
+def test_up_itself_killed_and_restarted_among_service_faults_loses_nothing(tmp_path) -> None:
+    """`muzero up` as one more fault: a seeded schedule kills and freezes its services (which it
+    restarts) and `muzero up` itself, started again at once on the same folder after each kill
+    (its processes end with it; the new one waits for them and resumes). Then no process is
+    left, every acknowledged game is stored once and each was added once."""
+    from test_up import NOWHERE, own_up_command
+
+    from services.chaos import UP, UpChaosRun
+
+    command = own_up_command(tmp_path, 10_000_000, ["replay_buffer_size=1000000", "checkpoint_interval=20"])
+    prefix = command[command.index("--redis-prefix") + 1]
+    settings = ChaosSettings(seconds=60.0, actors=2, seed=19, gap_s=(4.0, 8.0), min_progress_steps=40,
+                             start_timeout_s=240.0, settle_timeout_s=240.0)
+    report = UpChaosRun(tmp_path, settings, command, NOWHERE, REPO, prefix).run()
+    print(report.json_line())
+    assert not report.failures, report.json_line()
+    f = report.figures
+    assert f["faults"].get(f"kill {UP}", 0) >= 1 and f["up_starts"] >= 2, f
+    assert f["lost"] == 0 and f["duplicated"] == 0 and f["orphan_keys"] == 0
+    assert f["games_acknowledged"] > 0 and f["games_stored"] >= f["games_acknowledged"]

@@ -113,6 +113,7 @@ def parameters_health(port: int) -> int:
         channel.close()
 
 
+@pytest.mark.slow  # real services on a tmpfs, ~25 s
 def test_a_learner_on_a_full_disk_trains_serves_and_says_so(tmp_path) -> None:
     good, _ = tiny_batches()
     replay = serve(ScriptedReplay(good), pb_grpc.add_ReplayServicer_to_server)

@@ -1,15 +1,13 @@
-"""bench/compare_grids.py --ablation: the final windows it reads from run folders, the rows it
-compares on shared seeds, and the ablation files it refuses."""
+"""The research script muzero_research/scripts/compare_grids.py --ablation: the final windows it reads
+from run folders, the rows it compares on shared seeds, and the ablation files it refuses."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import pytest
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-import compare_grids  # noqa: E402
+from muzero_research.scripts import compare_grids
 
 
 def _run(folder: Path, rewards: dict[int, float]) -> str:

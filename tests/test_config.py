@@ -2,9 +2,12 @@
 
 from __future__ import annotations
 
-import pytest
+import dataclasses
 
-from muzero_core.config import ConfigError, from_dict, load_config, parse_override
+import pytest
+from cli_helpers import muzero
+
+from muzero_core.config import SECTIONS, ConfigError, MuZeroConfig, from_dict, load_config, parse_override
 
 
 def test_cartpole_preset_has_the_papers_settings() -> None:
@@ -62,3 +65,34 @@ def test_unknown_source() -> None:
 def test_round_trip_through_dict() -> None:
     c = load_config("lunarlander", ["consistency_weight=0.5"])
     assert from_dict(c.to_dict()) == c
+
+
+def test_every_key_has_a_section_and_a_line_and_muzero_config_lists_them() -> None:
+    fields = dataclasses.fields(MuZeroConfig)
+    assert all(f.metadata["section"] in SECTIONS and f.metadata["help"] for f in fields)
+    listed = muzero("config", "lunarlander", "--set", "seed=4")
+    assert listed.returncode == 0, listed.stderr
+    lines = listed.stdout.splitlines()
+    for f in fields:
+        (line,) = [x for x in lines if x.split()[:1] == [f.name]]
+        assert f.metadata["help"] in line
+    seed_line = next(x for x in lines if x.split()[:1] == ["seed"])
+    assert "*4" in seed_line  # differs from the default: marked
+    assert [x for x in lines if x and not x.startswith(" ")] == [
+        f"{name}: {about}" for name, about in SECTIONS.items()]
+    experimental = lines[lines.index(f"experimental: {SECTIONS['experimental']}") + 1:]
+    assert {x.split()[0] for x in experimental if x.strip()} == {
+        "observation_history", "max_grad_norm", "weights_average_decay", "eval_simulations"}
+
+
+def test_a_config_file_may_group_its_keys_by_section(tmp_path) -> None:
+    path = tmp_path / "mine.yaml"
+    path.write_text("environment:\n  env_id: CartPole-v1\nagent:\n  discount: 0.95\nseed: 3\n")
+    config = load_config(str(path), ["discount=0.9"])
+    assert config.discount == 0.9 and config.seed == 3
+    path.write_text("agent:\n  env_id: CartPole-v1\n")
+    with pytest.raises(ConfigError, match="'env_id' belongs to section 'environment', not 'agent'"):
+        load_config(str(path))
+    path.write_text("agent:\n  discount: 0.9\ndiscount: 0.8\n")
+    with pytest.raises(ConfigError, match="'discount' is given twice"):
+        load_config(str(path))

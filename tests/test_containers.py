@@ -35,6 +35,9 @@ from container_helpers import (
     wait_until,
 )
 
+# the container tier: image builds, a compose stack and a one-node Swarm on a Docker engine
+pytestmark = pytest.mark.slow
+
 BIN = Path(sys.executable).parent
 ACTORS = 8
 PREFIX = "muzero"
@@ -74,8 +77,9 @@ def image_variables(engine, tmp_path_factory) -> dict[str, str]:
     """`muzero images`, the project's own command, builds (or keeps) every image."""
     env_file = tmp_path_factory.mktemp("images") / "images.env"
     started = time.monotonic()
+    # ~6 minutes on a fresh quiet machine; a bound, not a target: a loaded one took over 20
     result = subprocess.run([str(BIN / "muzero"), "images", "--env-file", str(env_file)],
-                            capture_output=True, text=True, timeout=1200)
+                            capture_output=True, text=True, timeout=2700)
     if result.returncode != 0 and "need root" in result.stdout:
         pytest.skip(f"the offline images are not built and cannot be here: {result.stdout.strip()}")
     assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]

@@ -364,7 +364,9 @@ def test_dockerignore_sends_only_the_package() -> None:
     patterns = [p for p in (REPO / ".dockerignore").read_text().splitlines() if p and not p.startswith("#")]
     sent = exclude_paths(str(REPO), patterns, dockerfile="deploy/Dockerfile")
     assert {"pyproject.toml", "README.md", "muzero_core/config.py", "muzero_core/presets/cartpole.yaml",
-            "services/serve.py", "services/wire/muzero_pb2.py", "muzero_cli/main.py"} <= sent
+            "services/serve.py", "services/wire/muzero_pb2.py", "muzero_cli/main.py",
+            "muzero_research/experiment_command.py",
+            "muzero_research/experiments/paper-cartpole.yaml"} <= sent
     sent.discard("deploy/Dockerfile")  # the builder always sends the Dockerfile itself
     # deploy/wheelhouse/: `muzero images`'s wheels for an offline build (its README otherwise)
     assert "deploy/wheelhouse/README.md" in sent

@@ -40,6 +40,9 @@ from services.launcher import LocalStack
 sys.path.insert(0, str(DEPLOY / "grafana"))
 import render_reward_panels  # noqa: E402
 
+# long multi-process: every compose service as a local process, a real Prometheus
+pytestmark = pytest.mark.slow
+
 sys.path.remove(str(DEPLOY / "grafana"))
 
 

@@ -7,10 +7,14 @@ import statistics
 import time
 import uuid
 
+import pytest
 from cli_helpers import rows
 from service_helpers import SERVING, TINY, free_port, health_status, metric, scrape, wait_for
 
 from services.launcher import LocalStack
+
+# long multi-process: every service in its own process
+pytestmark = pytest.mark.slow
 
 REANALYZE_FRACTION = 0.1
 E2E = [*TINY[:-1], "training_steps=600", "reconstruction_weight=1", "consistency_weight=1",
@@ -57,11 +61,12 @@ def test_every_service_in_its_own_process(redis_server, tmp_path) -> None:
         evaluations = rows(tmp_path / "eval.csv")
         steps = [int(r["training_step"]) for r in evaluations]
         assert steps == sorted(steps) and len(set(steps)) == len(steps)
-        assert all(b - a >= 40 for a, b in zip(steps, steps[1:-1]))  # at most one per eval_interval
+        # at most one per window of eval_interval (muzero_core/schedule.py), the final one apart
+        assert len({s // 40 for s in steps[:-1]}) == len(steps[:-1])
         # and the reference protocol's single test episodes beside them, more often
         reference = [int(r["training_step"]) for r in rows(tmp_path / "eval_reference.csv")]
         assert len(reference) >= len(steps) and reference == sorted(set(reference))
-        assert all(b - a >= 20 for a, b in zip(reference, reference[1:-1]))
+        assert len({s // 20 for s in reference[:-1]}) == len(reference[:-1])
 
         # the loss falls: the self-supervised terms fast; reward, value and policy start near
         # the entropy of their two-hot and visit-count targets and move little in a short run

@@ -13,12 +13,12 @@ import pytest
 import yaml
 from cli_helpers import muzero, rows
 
-from muzero_cli.experiments.grid import read_grid, resolve_runs
-from muzero_cli.experiments.layout import read_curve, write_curve
 from muzero_cli.main import main
-from muzero_cli.report_command import parse_thresholds, permutation_p_value, write_report
 from muzero_cli.run_info import RUN_INFO_KEY, code_commit
 from muzero_core.config import ConfigError
+from muzero_research.experiments.grid import read_grid, resolve_runs
+from muzero_research.experiments.layout import read_curve, write_curve
+from muzero_research.report_command import parse_thresholds, permutation_p_value, write_report
 
 TINY = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
         "eval_interval": 10, "eval_episodes": 2, "checkpoint_interval": 10, "unroll_steps": 3,
@@ -163,6 +163,18 @@ def test_the_report_names_the_code_that_made_its_runs(grid: tuple[Path, Path, di
     assert "| not recorded | 1 |" in report and commit not in report
 
 
+def test_the_report_gives_each_variants_data_budget(grid: tuple[Path, Path, dict]) -> None:
+    _, out, _ = grid
+    variant = yaml.safe_load((out / "results" / "default" / "CartPole-v1" / "lr0.0" /
+                              "variant.yaml").read_text())
+    decisions = [int(rows(Path(r["run_dir"]) / "metrics.csv")[-1]["env_steps"]) for r in variant["runs"]]
+    mean = sum(decisions) / len(decisions)
+    report = (out / "results" / "report.md").read_text()
+    # CartPole: no action repeat, so frames = decisions; batch 16; 20 training steps
+    assert (f"| MuZero | CartPole-v1 | 2 | 20 | {mean:,.0f} | {mean:,.0f} | 16 | {mean / 20:.2f} |"
+            in report), report[report.find("## Data budget"):]
+
+
 def test_a_grid_run_in_parts_keeps_every_parts_runs_in_its_status_and_plan(
         grid: tuple[Path, Path, dict], tmp_path: Path) -> None:
     grid_file, out, _ = grid
@@ -189,6 +201,7 @@ def test_a_grid_run_in_parts_keeps_every_parts_runs_in_its_status_and_plan(
     assert broken.returncode != 0 and "experiment.yaml: not readable as YAML" in broken.stderr
 
 
+@pytest.mark.slow  # a grid run three times
 def test_rerun_skips_finished_runs_resumes_an_interrupted_one_and_survives_a_crash(
         grid: tuple[Path, Path, dict]) -> None:
     grid_file, out, _ = grid
@@ -339,3 +352,50 @@ def test_diagnose_reuses_the_rows_of_a_run_whose_checkpoints_are_gone(
     assert main([*args, "--reuse"]) == 0
     assert (cmp / "diagnostics.csv").read_text() == before
     assert rows(cmp / "per_run.csv") == per_run
+
+
+def _committed_copy(out: Path, copy: Path) -> None:
+    """The grid as a checkout holds it: no checkpoints, variant.yaml naming the copy's runs."""
+    shutil.copytree(out, copy, ignore=shutil.ignore_patterns("checkpoints"))
+    for meta in copy.glob("results*/*/*/lr*/variant.yaml"):
+        meta.write_text(meta.read_text().replace(str(out), str(copy)))
+
+
+def test_a_report_over_an_archived_grid_equals_the_report_before(grid: tuple[Path, Path, dict],
+                                                                  tmp_path: Path) -> None:
+    from muzero_research.experiments.archive import archive_grid, drop_seed_copies
+
+    _, out, _ = grid
+    copy = tmp_path / "grid"
+    _committed_copy(out, copy)
+    reports = {}
+    for results in (copy / "results", copy / "results-reference"):
+        reports[results] = write_report(results, tmp_path / "before" / results.name).read_text()
+    archive_grid(copy)
+    assert (copy / "runs.tar.xz").is_file() and not list(copy.rglob("metrics.csv"))
+    for results, before in reports.items():
+        deleted, kept = drop_seed_copies(results)
+        assert deleted == 4 and kept == [] and not list(results.rglob("seed*.csv"))
+        after = write_report(results, tmp_path / "after" / results.name).read_text()
+        assert after == before and "## Data budget" in after and "## Compute" in after
+
+
+def test_experiment_on_an_archived_finished_grid_skips_its_runs(grid: tuple[Path, Path, dict],
+                                                                tmp_path: Path) -> None:
+    from muzero_research.experiments.archive import archive_grid, drop_seed_copies
+
+    grid_file, out, _ = grid
+    copy = tmp_path / "grid"
+    _committed_copy(out, copy)
+    variant = copy / "results" / "default" / "CartPole-v1" / "lr0.0" / "variant.yaml"
+    before = yaml.safe_load(variant.read_text())
+    archive_grid(copy)
+    drop_seed_copies(copy / "results")
+    again = muzero("experiment", str(grid_file), "--out", str(copy), "--quiet")
+    assert again.returncode == 0, again.stdout + again.stderr
+    summary = json.loads(again.stdout.strip().splitlines()[-1])
+    assert (summary["skipped"], summary["finished"], summary["failed"]) == (4, 0, [])
+    trained = [run_dir(copy, g, t, s) for g, t in (("default", "0.0"), ("hybrid", "1.0")) for s in (0, 1)]
+    assert not any((d / "train.log").exists() for d in trained)  # nothing trained: logs still archived
+    # the results it collects again read the archived eval_details.csv and metrics.csv
+    assert yaml.safe_load(variant.read_text())["runs"] == before["runs"]

@@ -28,7 +28,7 @@ from service_helpers import (
     start_service,
     wait_for,
 )
-from test_poison import ScriptedReplay, tiny_batches
+from test_poison import START_S, ScriptedReplay, assert_backs_off, tiny_batches
 
 from muzero_core.config import load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
@@ -92,12 +92,15 @@ def test_a_flood_of_updates_racing_evictions_leaves_no_orphans(redis_server) -> 
                 r.stub.AddGames(add_request(r.fingerprint, [(f"p{i}", make_game(20, 1.0, rng))]), timeout=10)
                 i += 1
 
+        updates = [0]
+
         def prioritise() -> None:
             while not stop.is_set():
                 ids = np.arange(r.servicer.buffer.head_id, r.servicer.buffer.tail_id, dtype=np.int64)
                 r.stub.UpdatePriorities(pb.UpdatePrioritiesRequest(
                     fingerprint=r.fingerprint, position_ids=encode_array(ids),
                     priorities=encode_array(np.ones(len(ids), np.float32))), timeout=10)
+                updates[0] += 1
 
         def guarded(fn):
             def run() -> None:
@@ -109,12 +112,16 @@ def test_a_flood_of_updates_racing_evictions_leaves_no_orphans(redis_server) -> 
         threads = [threading.Thread(target=guarded(f)) for f in (push, push, prioritise, prioritise)]
         for t in threads:
             t.start()
-        time.sleep(4)
-        stop.set()
+        try:  # until pushes have evicted games (a window of 5) that updates were naming
+            wait_for(lambda: errors or (r.servicer.games_added_total > 20 and updates[0] >= 20), 120,
+                     "20 games pushed and 20 priority updates racing their evictions", interval=0.05,
+                     problem=lambda: f"{r.servicer.games_added_total} games, {updates[0]} updates")
+        finally:
+            stop.set()
         for t in threads:
             t.join(20)
         assert not errors, errors
-        assert r.servicer.games_added_total > 20
+        assert r.servicer.games_added_total > 20 and updates[0] >= 20
         assert prio_orphans(r.store) == set()
 
 
@@ -125,7 +132,7 @@ def test_a_full_redis_is_unavailable_not_serving_and_the_learner_trains_on(tmp_p
     replay = start_service("replay", tmp_path, redis_url=redis.url, redis_prefix="full")
     learner = None
     try:
-        replay.wait_serving()
+        replay.wait_serving(START_S)
         channel = connect(f"127.0.0.1:{replay.grpc_port}", Security(), 64 << 20)
         stub = pb_grpc.ReplayStub(channel)
         fingerprint = make_fingerprint(load_config("cartpole", TINY), 4, 2)
@@ -146,8 +153,8 @@ def test_a_full_redis_is_unavailable_not_serving_and_the_learner_trains_on(tmp_p
         assert metric(samples, "muzero_health_problem", reason="redis_full") == 1
         # the learner samples (reads work) but its priorities are refused: it says so and trains on
         learner = start_service("learner", tmp_path, replay_port=replay.grpc_port)
-        learner.wait_serving()
-        wait_for(lambda: metric(learner.metrics(), "muzero_learner_training_step") >= 150, 90,
+        learner.wait_serving(START_S)
+        wait_for(lambda: metric(learner.metrics(), "muzero_learner_training_step") >= 150, START_S,
                  "150 steps with a full Redis (the priority queue holds 64)",
                  problem=lambda: learner.log()[-2000:])
         log = learner.log()
@@ -155,9 +162,9 @@ def test_a_full_redis_is_unavailable_not_serving_and_the_learner_trains_on(tmp_p
         assert metric(learner.metrics(), "muzero_learner_priority_updates_dropped_total") > 0
         client.config_set("maxmemory", 0)
         stub.AddGames(add_request(fingerprint, [("after", make_game(10, 0.0, rng))]), timeout=10)
-        wait_for(lambda: health_status(replay.grpc_port) == SERVING, 10, "replay to serve again")
+        wait_for(lambda: health_status(replay.grpc_port) == SERVING, 60, "replay to serve again")
         assert metric(replay.metrics(), "muzero_replay_redis_full") == 0
-        wait_for(lambda: "replay takes priorities again" in learner.log(), 30, "the learner's priorities")
+        wait_for(lambda: "replay takes priorities again" in learner.log(), 60, "the learner's priorities")
         channel.close()
     finally:
         if learner is not None:
@@ -169,12 +176,14 @@ def test_a_full_redis_is_unavailable_not_serving_and_the_learner_trains_on(tmp_p
 # findings 6 and 7 --------------------------------------------------------------------------------
 
 class ScriptedParameters(pb_grpc.ParametersServicer):
-    """A learner that answers GetWeights as told, and counts the calls."""
+    """A learner that answers GetWeights as told, and counts the calls (and when each came)."""
 
     def __init__(self, answer=None, refuse: grpc.StatusCode | None = None) -> None:
         self.answer, self.refuse, self.calls = answer, refuse, 0
+        self.times: list[float] = []
 
     def GetWeights(self, request, context):
+        self.times.append(time.monotonic())
         self.calls += 1
         if self.refuse is not None:
             context.abort(self.refuse, "scripted refusal")
@@ -199,8 +208,8 @@ def test_malformed_weights_are_retried_with_backoff() -> None:
     learner, own, follower, channel = follower_against(servicer)
     try:
         follower.start()
-        time.sleep(3)
-        assert 2 <= servicer.calls < 15, f"{servicer.calls} GetWeights calls in 3 s"
+        wait_for(lambda: len(servicer.times) >= 5, 60, "5 GetWeights calls", interval=0.05)
+        assert_backs_off(servicer.times[:5], initial=0.2, maximum=5.0)  # the follower's Backoff
         assert follower.snapshot is None and follower.thread.is_alive()
     finally:
         own.stop_event.set()
@@ -232,8 +241,8 @@ def test_an_actor_with_a_wrong_token_exits_with_the_reason(tmp_path) -> None:
     actor = start_service("actor", tmp_path, learner_port=learner.grpc_port,
                           env={**os.environ, "MUZERO_TOKEN": "wrong"})
     try:
-        learner.wait_serving()
-        code = actor.process.wait(60)
+        learner.wait_serving(START_S)
+        code = actor.process.wait(START_S)
         log = actor.log()
         assert code == 1, log[-2000:]
         assert "the learner refuses us (UNAUTHENTICATED)" in log and "actor exits with an error" in log
@@ -251,7 +260,7 @@ def test_a_learner_refused_by_replay_exits_instead_of_retrying(tmp_path) -> None
     replay = serve(Refusing(pb.Batch()), pb_grpc.add_ReplayServicer_to_server)
     learner = start_service("learner", tmp_path, replay_port=replay.port)
     try:
-        code = learner.process.wait(60)
+        code = learner.process.wait(START_S)
         assert code == 1, learner.log()[-2000:]
         assert "replay refuses the learner (FAILED_PRECONDITION)" in learner.log()
     finally:
@@ -290,7 +299,7 @@ def in_process_learner(tmp_path, replay_port: int) -> tuple[LearnerService, Serv
     runtime = ServiceRuntime("learner", "127.0.0.1", 0, None, Security(), settings.max_message_bytes)
     ctx = ServiceContext(settings, runtime, make_fingerprint(settings.config, 4, 2),
                          NetworkShape.from_config(settings.config, 4, 2))
-    return LearnerService(ctx), runtime
+    return LearnerService(ctx, feeder_process=False), runtime  # its stubs reachable here
 
 
 def test_the_learner_stops_when_its_priorities_thread_dies(tmp_path) -> None:
@@ -329,7 +338,7 @@ def test_reanalysis_refused_by_replay_exits_instead_of_retrying(tmp_path) -> Non
     replay = serve(refusing, pb_grpc.add_ReplayServicer_to_server)
     reanalyze = start_service("reanalyze", tmp_path, replay_port=replay.port, learner_port=learner.port)
     try:
-        code = reanalyze.process.wait(60)
+        code = reanalyze.process.wait(START_S)
         assert code == 1, reanalyze.log()[-2000:]
         assert "replay refuses reanalysis (UNAUTHENTICATED)" in reanalyze.log()
         assert refusing.calls == 1

@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 import torch
+from reference_maths import dynamics_step
 
 from muzero_core.inference import export_weights, initial_inference, recurrent_inference
 from muzero_core.networks import MuZeroNetwork, NetworkShape
@@ -27,7 +28,7 @@ def test_compiled_inference_matches_torch(hidden: tuple[int, ...]) -> None:
     with torch.no_grad():
         s = net.represent(torch.from_numpy(obs))
         p, v = net.predict(s)
-        s1, reward_logits = net.dynamics_step(s, torch.from_numpy(actions))
+        s1, reward_logits = dynamics_step(net, s, torch.from_numpy(actions))
         r1 = support_to_scalar(reward_logits, shape.reward_support_size)
         p1, v1 = net.predict(s1)
     tol = {"rtol": 1e-4, "atol": 1e-4}
@@ -76,7 +77,7 @@ def test_compiled_inference_matches_torch_at_trained_magnitudes(seed: int) -> No
     _, rewards, _, next_values = recurrent_inference(weights, states, actions)
     with torch.no_grad():
         s = net.represent(torch.from_numpy(obs))
-        s1, reward_logits = net.dynamics_step(s, torch.from_numpy(actions))
+        s1, reward_logits = dynamics_step(net, s, torch.from_numpy(actions))
         expected = {"values": support_to_scalar(net.predict(s)[1], 20).numpy(),
                     "next_values": support_to_scalar(net.predict(s1)[1], 20).numpy(),
                     "rewards": support_to_scalar(reward_logits, 5).numpy()}

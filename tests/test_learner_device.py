@@ -98,10 +98,17 @@ def test_a_checkpoint_of_the_per_parameter_optimiser_resumes_on_the_fused_one(mo
     resumed = Learner(config, SHAPE, seed=1)
     assert resumed.optimizer.defaults["fused"]
     resumed.load_state_dict(saved)
+    # the loaded param groups would say fused=False (the saving optimiser's): the fused path runs
+    assert all(group["fused"] for group in resumed.optimizer.param_groups)
+    fused_steps = []
+    real_fused_adam = torch._fused_adam_
+    monkeypatch.setattr(torch, "_fused_adam_", lambda *a, **k: (fused_steps.append(1),
+                                                                  real_fused_adam(*a, **k))[1])
     for batch in batches[3:]:
         old.train_step(batch)
         resumed.train_step(batch)
     assert resumed.step == old.step == 6
+    assert len(fused_steps) == 3
     for fused, plain in zip(resumed.network.parameters(), old.network.parameters(), strict=True):
         torch.testing.assert_close(fused, plain, rtol=1e-5, atol=1e-6)
     moments = resumed.optimizer.state_dict()["state"][0]["exp_avg_sq"]

@@ -8,6 +8,7 @@ import numpy as np
 import pytest
 import torch
 import torch.nn.functional as F
+from reference_maths import dynamics_step
 
 from muzero_core.config import load_config
 from muzero_core.game import GameRecord
@@ -60,7 +61,7 @@ def plain_muzero_loss(net: MuZeroNetwork, b: dict[str, torch.Tensor], value_weig
             state_in = state * 1.0
             if k > 1:
                 state_in.register_hook(lambda g: g * 0.5)
-            state, reward_logits = net.dynamics_step(state_in, b["actions"][:, k - 1])
+            state, reward_logits = dynamics_step(net, state_in, b["actions"][:, k - 1])
         policy, value = net.predict(state)
         term = value_weight * cross_entropy(scalar_to_support(b["target_values"][:, k], 20), value) \
             * b["target_mask"][:, k]

@@ -1,9 +1,8 @@
-"""bench/lunarlander_outcomes.py: its episode classes and decision margins on hand-made cases,
-and the greedy episodes it records being the evaluator's own."""
+"""The research script muzero_research/scripts/lunarlander_outcomes.py: its episode classes and
+decision margins on hand-made cases, and the greedy episodes it records being the evaluator's own."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -14,9 +13,7 @@ from muzero_core import self_play
 from muzero_core.config import load_config
 from muzero_core.inference import export_weights
 from muzero_core.networks import MuZeroNetwork, NetworkShape
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-import lunarlander_outcomes as outcomes  # noqa: E402
+from muzero_research.scripts import lunarlander_outcomes as outcomes
 
 
 def test_outcomes_follow_the_final_reward_and_the_time_limit() -> None:

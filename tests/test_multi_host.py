@@ -26,6 +26,8 @@ from services.launcher import ACTOR_SUMMARY
 from services.ports import free_port
 from services.runtime import Security
 
+pytestmark = pytest.mark.slow  # long multi-process: services across three network-namespace hosts
+
 TOKEN = "multi-host-token-3f9c"
 REDIS_PASSWORD = "multi-host-redis-7a21"
 PREFIX = "mh"

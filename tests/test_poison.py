@@ -25,6 +25,8 @@ from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_array, encode_batch, encode_game
 
+START_S = 180  # a learner process starting on a busy machine (torch's import alone takes a while)
+
 
 def refused(call, message: str) -> None:
     with pytest.raises(grpc.RpcError) as err:
@@ -119,7 +121,7 @@ def test_reanalysis_gives_up_on_a_game_whose_results_cannot_be_stored(replay, mo
                                   policies=encode_array(np.full((6, 2), np.nan, np.float32)),
                                   root_values=encode_array(np.zeros(6, np.float32)), training_step=10)
     refused(lambda: replay.stub.UpdateTargets(bad, timeout=5), "policies: contains NaN")
-    time.sleep(0.01)
+    # no sleep: a claim of 0 s has lapsed at any later clock reading (held while ends > now)
     again = replay.stub.GetGameForReanalysis(ask, timeout=5)
     assert not again.found, "the same game was handed out again"
     assert replay.servicer.metrics.refused_targets._value.get() == 1
@@ -144,13 +146,16 @@ def test_a_learner_trains_on_games_at_the_limits() -> None:
 
 
 class ScriptedReplay(pb_grpc.ReplayServicer):
-    """A replay that answers every SampleBatch with the batch it is given, and counts the calls."""
+    """A replay that answers every SampleBatch with the batch it is given, and counts the calls
+    (and when each SampleBatch came)."""
 
     def __init__(self, batch: pb.Batch) -> None:
         self.batch = batch
         self.calls = 0
+        self.times: list[float] = []
 
     def SampleBatch(self, request, context):
+        self.times.append(time.monotonic())
         self.calls += 1
         return pb.SampleBatchResponse(ready=True, batch=self.batch)
 
@@ -169,6 +174,18 @@ def tiny_batches() -> tuple[pb.Batch, pb.Batch]:
     return encode_batch(batch), encode_batch(poisoned)
 
 
+def assert_backs_off(times: list[float], initial: float, maximum: float) -> None:
+    """Calls that came at `times` were retried with Backoff(initial, maximum) (services/runtime.py):
+    after each answer a pause of at least half the delay, which doubles from `initial` up to
+    `maximum`. So each gap is at least that long, however slow the machine, and the gaps grow: the
+    last of four or more (at least 4 x initial) is over twice the first (at most initial)."""
+    gaps = np.diff(times)
+    assert len(gaps) >= 4
+    least = [0.45 * min(initial * 2 ** k, maximum) for k in range(len(gaps))]
+    assert all(gap >= low for gap, low in zip(gaps, least, strict=True)), (gaps, least)
+    assert gaps[-1] > 2 * gaps[0], gaps
+
+
 def test_a_learner_given_a_poison_batch_skips_it_and_backs_off(tmp_path) -> None:
     good, poisoned = tiny_batches()
     scripted = ScriptedReplay(poisoned)
@@ -177,14 +194,16 @@ def test_a_learner_given_a_poison_batch_skips_it_and_backs_off(tmp_path) -> None
     runtime.start(["muzero.v1.Replay"])
     learner = start_service("learner", tmp_path, replay_port=runtime.port)
     try:
-        learner.wait_serving()
-        wait_for(lambda: "skipped 1 batch" in learner.log(), 30, "the learner to skip the poison batch",
+        learner.wait_serving(START_S)
+        wait_for(lambda: "skipped 1 batch" in learner.log(), 60, "the learner to skip the poison batch",
                  problem=lambda: learner.log()[-2000:])
-        calls = scripted.calls
-        time.sleep(3)
+        # each batch refused, the next asked for later and later: Backoff(0.1, 2.0) in batch_source
+        wait_for(lambda: len(scripted.times) >= 6, 60, "6 SampleBatch calls", interval=0.05,
+                 problem=lambda: learner.log()[-2000:])
+        assert_backs_off(scripted.times[:6], initial=0.1, maximum=2.0)
         assert learner.process.poll() is None, learner.log()[-2000:]
-        assert scripted.calls - calls < 15, f"{scripted.calls - calls} SampleBatch calls in 3 s"
-        assert metric(learner.metrics(), "muzero_learner_skipped_batches_total", reason="malformed") >= 2
+        wait_for(lambda: metric(learner.metrics(), "muzero_learner_skipped_batches_total",
+                                reason="malformed") >= 5, 30, "the 5 batches counted as skipped")
         assert learner.log().count("skipped") == 1  # logged once
         scripted.batch = good
         wait_for(lambda: metric(learner.metrics(), "muzero_learner_training_step") >= 5, 30,

@@ -10,11 +10,12 @@ import numpy as np
 import pytest
 import torch
 from cli_helpers import muzero, rows
+from reference_maths import n_step_targets
 from service_helpers import add_request, make_game, replay_server
 from test_train_cli import TINY
 
 from muzero_core.config import ConfigError, load_config
-from muzero_core.game import GameRecord, n_step_targets
+from muzero_core.game import GameRecord
 from muzero_core.inference import bootstrap_values, export_weights
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.replay_buffer import ReplayBuffer

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import gymnasium as gym
 import numpy as np
 import pytest
 
@@ -13,10 +14,10 @@ pytest.importorskip("Box2D", reason="LunarLander needs box2d (pip install gymnas
 
 from gymnasium.envs.box2d.lunar_lander import SCALE, VIEWPORT_H, LunarLander  # noqa: E402
 
-from muzero_cli.experiments.grid import read_grid, resolve_runs  # noqa: E402
 from muzero_core import reference_lunarlander as ref  # noqa: E402
 from muzero_core.config import ConfigError, load_config  # noqa: E402
 from muzero_core.self_play import env_spaces, evaluate, make_env  # noqa: E402
+from muzero_research.experiments.grid import read_grid, resolve_runs  # noqa: E402
 
 H = VIEWPORT_H / SCALE
 VARIANT = ["env_variant=reference-deterministic"]
@@ -140,11 +141,37 @@ def small_lunar_weights() -> object:
     return export_weights(net)
 
 
-def test_the_evaluator_plays_the_variant(small_lunar_weights: object) -> None:
+def test_the_evaluator_plays_the_variant(small_lunar_weights: object, monkeypatch) -> None:
+    """Every environment the evaluator makes is the reference variant, and the returns it reports
+    are the sums of the (1/3-scaled) rewards those environments gave."""
+    from muzero_core import self_play
+
+    made: list[gym.Env] = []
+    emitted: list[list[float]] = []
+    original = self_play.make_frame_env
+
+    def recording(config):  # type: ignore[no-untyped-def]
+        env = original(config)
+        made.append(env)
+        rewards: list[float] = []
+        emitted.append(rewards)
+        step = env.step
+
+        def recorded_step(action):  # type: ignore[no-untyped-def]
+            out = step(action)
+            rewards.append(float(out[1]))
+            return out
+
+        env.step = recorded_step  # type: ignore[method-assign]
+        return env
+
+    monkeypatch.setattr(self_play, "make_frame_env", recording)
     config = load_config("paper-lunarlander", [*VARIANT, "num_simulations=2", "max_episode_steps=30"])
     returns = evaluate(config, small_lunar_weights, 2, seed=0)  # type: ignore[arg-type]
-    # 30 moves on the 1/3 scale: shaping and engine costs stay well inside +-100 / 3 per move
-    assert len(returns) == 2 and all(abs(r) < 30 * 100 / 3 for r in returns)
+    assert len(made) == 2 and all(isinstance(env.unwrapped, ref.ReferenceLunarLander) for env in made)
+    assert all(env.unwrapped.reward_scale == pytest.approx(1 / 3) for env in made)
+    assert all(0 < len(r) <= 30 for r in emitted)
+    assert sorted(returns) == pytest.approx(sorted(sum(r) for r in emitted))
 
 
 @pytest.mark.parametrize(("overrides", "message"), [

@@ -5,8 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from reference_maths import n_step_targets
 
-from muzero_core.game import GameRecord, n_step_targets
+from muzero_core.game import GameRecord
 from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
 

@@ -1,19 +1,16 @@
-"""bench/replay_outcomes.py: the games of a real replay window, written and read back as a
+"""muzero_research/scripts/replay_outcomes.py: the games of a real replay window, written and read back as a
 checkpoint's npz, classed by how they ended."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from replay_window import checkpoint_window  # noqa: E402
 
 from muzero_core.game import GameRecord
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-import replay_outcomes  # noqa: E402
-from replay_window import checkpoint_window  # noqa: E402
+from muzero_research.scripts import replay_outcomes
 
 
 def game(rewards: list[float], terminated: bool) -> GameRecord:

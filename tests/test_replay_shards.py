@@ -12,8 +12,9 @@ import pytest
 from service_helpers import NO_SECURITY, add_request, make_game, replay_server
 
 from muzero_core.config import ConfigError
+from muzero_core.replay_buffer import importance_weights
 from services.ports import free_port
-from services.replay_shards import ShardedSampler, importance_weights
+from services.replay_shards import ShardedSampler
 from services.runtime import connect
 from services.settings import add_serve_arguments, settings_from_args
 from services.shard_assignment import replay_addresses, shard_for

@@ -1,14 +1,14 @@
 """The compiled n-step targets and initial priorities (muzero_core/targets.py) against a
-straightforward reference written here, and bit for bit against muzero_core.game's numpy code
-they replace, on random games: terminated and truncated, td_steps longer than the game,
+straightforward reference written here, and bit for bit against the numpy version in
+tests/reference_maths.py, on random games: terminated and truncated, td_steps longer than the game,
 discount 1 and below 1. Also the decoded game's views (services/wire/codec.py)."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+import reference_maths as reference_numpy
 
-from muzero_core import game as reference_numpy
 from muzero_core import targets
 from muzero_core.game import GameRecord
 from muzero_core.replay_buffer import PRIORITY_EPS, ReplayBuffer

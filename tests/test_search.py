@@ -8,6 +8,7 @@ import itertools
 import numpy as np
 import pytest
 import torch
+from reference_maths import dynamics_step
 
 from muzero_core.inference import export_weights
 from muzero_core.search import SearchParams, choose_actions, search, search_with_model, visit_policy
@@ -87,7 +88,7 @@ def test_compiled_search_matches_search_driven_by_torch(small_network) -> None:
 
     def recurrent(states, actions):
         with torch.no_grad():
-            s, reward_logits = net.dynamics_step(torch.from_numpy(states), torch.from_numpy(actions))
+            s, reward_logits = dynamics_step(net, torch.from_numpy(states), torch.from_numpy(actions))
             r = support_to_scalar(reward_logits, shape.reward_support_size)
             p, v = net.predict(s)
             return (s.numpy(), r.numpy(), torch.softmax(p, -1).numpy(),

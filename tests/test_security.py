@@ -3,9 +3,13 @@ Redis password, the warning for an unprotected non-loopback bind, and no unpickl
 
 from __future__ import annotations
 
+import collections
 import logging
 import os
 import subprocess
+import threading
+import time
+import uuid
 from pathlib import Path
 
 import grpc
@@ -178,13 +182,13 @@ def _echo_server(max_request_bytes: int | None) -> ServiceRuntime:
 
 
 def test_services_that_take_only_small_requests_hold_no_big_unauthenticated_body() -> None:
-    """gRPC's Python server receives a body before the token is checked: the learner, evaluator,
-    actors and reanalysis (small requests only) take at most SMALL_REQUEST_BYTES; replay keeps
-    --max-message-mb for games."""
+    """An unauthenticated body is refused before it is read, whatever its size and the limit
+    (the learner, evaluator, actors and reanalysis take SMALL_REQUEST_BYTES, replay keeps
+    --max-message-mb for games)."""
     from services.serve import SMALL_REQUEST_BYTES
 
     body = b"\0" * (3 * SMALL_REQUEST_BYTES)
-    for limit, expected in ((SMALL_REQUEST_BYTES, grpc.StatusCode.RESOURCE_EXHAUSTED),
+    for limit, expected in ((SMALL_REQUEST_BYTES, grpc.StatusCode.UNAUTHENTICATED),
                             (None, grpc.StatusCode.UNAUTHENTICATED)):
         runtime = _echo_server(limit)
         channel = grpc.insecure_channel(f"127.0.0.1:{runtime.port}",
@@ -219,3 +223,72 @@ def test_half_protected_links_beyond_loopback_are_logged(tmp_path, caplog) -> No
         ServiceRuntime("replay", "127.0.0.1", 0, None, Security(token=TOKEN), 1 << 20).stop(0)
         connect("127.0.0.1:50051", Security(token=TOKEN), 1 << 20).close()
         assert caplog.text == ""
+
+
+def rss_mb(pid: int) -> float:
+    with open(f"/proc/{pid}/status") as f:
+        return next(int(line.split()[1]) for line in f if line.startswith("VmRSS:")) / 1024
+
+
+def test_unauthenticated_bodies_over_many_connections_cost_a_bounded_amount_of_memory(
+        redis_server, tmp_path) -> None:
+    """Six connections of unauthenticated bodies just under the transport limit (AddGames, four
+    at once on each) and two of health checks (which need no token) with such bodies: the
+    replay process's RSS grows by at most runtime.unauthenticated_bound (one health body at a
+    time, the others never read); the calls are refused, the service serves on. (Before: the
+    24 bodies were all taken in, 19 MB each.)"""
+    from services.runtime import transport_limit, unauthenticated_bound
+
+    max_mb = 16
+    limit = transport_limit(max_mb << 20)
+    bound_mb = unauthenticated_bound(max_mb << 20) / 2**20  # at --max-message-mb 16: 128 MiB
+    prefix = f"mem-{uuid.uuid4().hex[:8]}"
+    replay = start_service("replay", tmp_path, redis_url=redis_server.url, redis_prefix=prefix,
+                           extra=["--max-message-mb", str(max_mb)], env={**os.environ, "MUZERO_TOKEN": TOKEN})
+    body = b"\1" * (limit - (1 << 20))
+    peak = [0.0]
+    done = threading.Event()
+    codes: collections.Counter[str] = collections.Counter()
+    try:
+        replay.wait_serving()
+        for _ in range(3):  # settled: the first calls' one-off allocations are in the baseline
+            health_status(replay.grpc_port)
+        time.sleep(1.0)
+        baseline = rss_mb(replay.process.pid)
+
+        def watch() -> None:
+            while not done.wait(0.02):
+                peak[0] = max(peak[0], rss_mb(replay.process.pid))
+
+        def attack(method: str, calls: int) -> None:
+            channel = grpc.insecure_channel(f"127.0.0.1:{replay.grpc_port}", options=[
+                ("grpc.max_send_message_length", 1 << 30), ("grpc.use_local_subchannel_pool", 1)])
+            call = channel.unary_unary(method)
+            futures = [call.future(body, timeout=120) for _ in range(calls)]
+            for future in futures:
+                try:
+                    future.result()
+                    codes["OK"] += 1
+                except grpc.RpcError as exc:
+                    codes[exc.code().name] += 1
+            channel.close()
+
+        watcher = threading.Thread(target=watch)
+        watcher.start()
+        attackers = [threading.Thread(target=attack, args=("/muzero.v1.Replay/AddGames", 4))
+                     for _ in range(6)]
+        attackers += [threading.Thread(target=attack, args=("/grpc.health.v1.Health/Check", 3))
+                      for _ in range(2)]
+        for t in attackers:
+            t.start()
+        for t in attackers:
+            t.join(300)
+        done.set()
+        watcher.join()
+        assert codes["UNAUTHENTICATED"] == 24 and codes["OK"] == 0, codes
+        assert peak[0] - baseline <= bound_mb, (baseline, peak[0], bound_mb, codes)
+        assert health_status(replay.grpc_port) == 1  # and it serves on
+    finally:
+        done.set()
+        replay.terminate()
+        RedisReplayStore(redis_server.url, prefix, 500, 4, 2).clear()

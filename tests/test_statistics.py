@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from muzero_cli.statistics import (
+from muzero_research.statistics import (
     bootstrap_interval,
     cohens_d,
     holm,

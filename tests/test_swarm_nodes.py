@@ -23,6 +23,8 @@ from container_helpers import REPO, Engine, NoEngine, compose_env, docker, prome
 from netns_hosts import skip_without_namespaces
 from swarm_nodes import NodeEngine, SwarmNodes
 
+pytestmark = pytest.mark.slow  # the container tier: a three-node Swarm in network namespaces
+
 BIN = Path(sys.executable).parent
 STACK = "mz"
 ACTORS = 8

@@ -145,3 +145,12 @@ def test_muzero_train_with_a_target_network(tmp_path: Path) -> None:
                   "--set", "target_network_interval=10", *TINY)
     assert done.returncode == 0, done.stderr
     assert int(rows(out / "metrics.csv")[-1]["step"]) == 30
+    # the target network is the learner's weights as they were at step 20, the last multiple of
+    # the interval the learner passed before its last update (checkpoints every 10 steps: TINY)
+    at_20, at_30 = (torch.load(out / "checkpoints" / f"step_{n}.pt", weights_only=True)["learner"]
+                    for n in (20, 30))
+    assert at_30["target_step"] == 20
+    assert at_30["target"].keys() == at_20["model"].keys()
+    for name, weights in at_30["target"].items():
+        torch.testing.assert_close(weights, at_20["model"][name], rtol=0, atol=0)
+    assert any(not torch.equal(at_30["target"][n], at_30["model"][n]) for n in at_30["model"])

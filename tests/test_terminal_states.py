@@ -7,6 +7,7 @@ from __future__ import annotations
 import gymnasium as gym
 import numpy as np
 import torch
+from reference_maths import dynamics_step
 
 from muzero_core.config import load_config
 from muzero_core.game import GameRecord
@@ -58,8 +59,8 @@ def test_the_model_learns_that_nothing_follows_a_termination() -> None:
     last_action = torch.from_numpy(np.array([g.actions[-1] for g in games]))  # the failing a_{T-1}
     with torch.no_grad():
         s0 = net.represent(last_obs)
-        terminal, failing_reward = net.dynamics_step(s0, last_action)  # the state after failing
-        _, reward_after = net.dynamics_step(terminal, torch.zeros_like(last_action))
+        terminal, failing_reward = dynamics_step(net, s0, last_action)  # the state after failing
+        _, reward_after = dynamics_step(net, terminal, torch.zeros_like(last_action))
         value_before = support_to_scalar(net.predict(s0)[1], 20)
         value_terminal = support_to_scalar(net.predict(terminal)[1], 20)
     failing = support_to_scalar(failing_reward, 5)

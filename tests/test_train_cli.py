@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 
 import pytest
+import torch
 import yaml
 from cli_helpers import muzero, rows
 
@@ -78,11 +79,19 @@ def test_pretraining_steps_are_not_on_the_reward_axis(tmp_path: Path) -> None:
     ("discount=1.5", "config key 'discount': must be in (0, 1]"),
     ("value_support_size=10", "config key 'value_support_size'"),
     ("pretrain_steps=100", "config key 'pretrain_steps': pretraining needs"),
+    # mistakes only the environment or the machine can tell: one line too, not a traceback
+    ("env_id=MountainCarContinuous-v0", "config key 'env_id': MountainCarContinuous-v0 has Box "
+                                        "actions; MuZero here needs discrete ones"),
+    ("env_id=NoSuchEnv-v9", "config key 'env_id': gymnasium cannot make 'NoSuchEnv-v9'"),
+    pytest.param("device=cuda", "config key 'device': cuda asked for, but torch sees no CUDA",
+                 marks=pytest.mark.skipif(torch.cuda.is_available(), reason="CUDA is here")),
+    ("device=cuda:x", "config key 'device'"),
 ])
 def test_bad_config_fails_naming_the_key(tmp_path: Path, override: str, message: str) -> None:
     done = muzero("train", "cartpole", "--out", str(tmp_path / "x"), "--set", override)
     assert done.returncode == 2
     assert message in done.stderr
+    assert "Traceback" not in done.stderr
     assert not (tmp_path / "x").exists()
 
 
@@ -156,3 +165,24 @@ def test_ctrl_c_and_sigterm_checkpoint_and_exit_without_a_traceback(tmp_path: Pa
     assert (out / "checkpoints" / f"step_{stopped_at}.pt").exists()
     resumed = muzero("train", "--resume", str(out), "--steps", str(stopped_at + 10), "--quiet")
     assert resumed.returncode == 0 and f"resumed at step {stopped_at}" in resumed.stderr, resumed.stderr
+
+
+def test_a_resumed_rate_limited_run_keeps_playing(tmp_path: Path) -> None:
+    """The rate limiter's counts come back with the checkpoint: a resumed run with a ratio of
+    training steps to env steps goes on playing as the run before the stop did, instead of
+    treating every stored position as unsampled and training on old data for the rest of the
+    run (the actor blocked)."""
+    out = tmp_path / "limited"
+    limited = [*TINY, "--set", "train_steps_per_env_step=0.1", "--set", "rate_limit_slack=2"]
+    first = muzero("train", "cartpole", "--steps", "40", "--seed", "1", "--out", str(out),
+                   "--quiet", *limited)
+    assert first.returncode == 0, first.stderr
+    before = {int(r["step"]): int(r["env_steps"]) for r in rows(out / "metrics.csv")}
+    resumed = muzero("train", "--resume", str(out), "--steps", "80", "--quiet")
+    assert resumed.returncode == 0, resumed.stderr
+    after = {int(r["step"]): int(r["env_steps"]) for r in rows(out / "metrics.csv")}
+    # 0.1 training steps per env step: about 10 env steps a training step on both sides of the
+    # resume (past the warm-up's catch-up of 0.1 x the positions stored before training starts)
+    assert before[40] - before[20] >= 0.8 * 10 * 20, before
+    assert after[80] - after[40] >= 0.8 * 10 * 40, after
+    assert "rate limiter: " in resumed.stderr

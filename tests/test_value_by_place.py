@@ -1,22 +1,19 @@
-"""bench/value_by_place.py: a real replay window, written and read back as a checkpoint's npz,
-and a real network: each position's value against the return that followed it, grouped by
-height, touchdown place and outcome."""
+"""The research script muzero_research/scripts/value_by_place.py: a real replay window, written and
+read back as a checkpoint's npz, and a real network: each position's value against the return that
+followed it, grouped by height, touchdown place and outcome."""
 
 from __future__ import annotations
 
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from replay_window import checkpoint_window  # noqa: E402
 
 from muzero_core.game import GameRecord
 from muzero_core.networks import MuZeroNetwork, NetworkShape
-
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "bench"))
-import value_by_place  # noqa: E402
-from replay_window import checkpoint_window  # noqa: E402
+from muzero_research.scripts import value_by_place
 
 
 def flight(xs: list[float], heights: list[float], contact_at: int, rewards: list[float],

@@ -21,6 +21,8 @@ images:
   - name: muzero-ssl
     newName: muzero-ssl
     newTag: latest
+# Replay shards the same way: each replica of deployment/replay holds one (see replay.yaml); for
+# two, add `- name: replay` with `count: 2` here (or kubectl scale it)
 replicas:
   - name: actor
     count: 8

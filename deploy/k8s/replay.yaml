@@ -1,6 +1,12 @@
-# Replay: the only service that talks to Redis; one replica, replaced whole (Recreate).
-# Its health is NOT_SERVING while Redis is away: that takes it out of the Service
-# (readiness) without restarting it (liveness only asks that it listens).
+# Replay: its replicas are the shards of replay (`replicas` in kustomization.yaml): each pod
+# claims a shard slot in Redis and keeps its games under MUZERO_REDIS_PREFIX-shardI (slot 0
+# under the prefix itself); a restarted container takes its slot back at once, a replacement
+# pod (a new name) adopts its predecessor's once that lease expires (10 s). The learner and the
+# actors, given MUZERO_REDIS_URL (config.yaml), find the shards in Redis. The Service is
+# headless: `replay` resolves to every pod (DNS discovery of each shard's metrics; the plain
+# address in MUZERO_REPLAY_ADDRESS reaches one of them). Its health is NOT_SERVING while Redis
+# is away: that takes it out of the Service (readiness) without restarting it (liveness only
+# asks that it listens).
 apiVersion: v1
 kind: Service
 metadata:
@@ -8,6 +14,7 @@ metadata:
   labels:
     app.kubernetes.io/name: replay
 spec:
+  clusterIP: None
   selector:
     app.kubernetes.io/name: replay
   ports:

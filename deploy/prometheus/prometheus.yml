@@ -1,7 +1,9 @@
 # Prometheus for the MuZero services. Every job finds its targets through DNS on the service's
 # name: under docker compose a scaled service's name resolves to every replica's address, under
 # Swarm too with `endpoint_mode: dnsrr` (see docker-compose.yml), and in Kubernetes the same names
-# are the Services of deploy/k8s/ (the actor's and reanalyze's are headless: one record a pod).
+# are the Services of deploy/k8s/ (the actor's, reanalyze's and replay's are headless: one record
+# a pod). So `--scale replay=2` is scraped as two replay targets, one per shard, each with its
+# muzero_replay_shard_slot.
 # Metrics ports are the services' defaults (MUZERO_METRICS_PORT).
 global:
   scrape_interval: 5s

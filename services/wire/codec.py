@@ -8,13 +8,17 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
-import torch
 
 from muzero_core.game import GameRecord
 from muzero_core.replay_buffer import Batch
 from services.wire import muzero_pb2 as pb
+
+if TYPE_CHECKING:  # torch only where weights are decoded: the learner's batch feeder never loads it
+    import torch
 
 ALLOWED_DTYPES = {"float32", "float64", "int64", "int32", "uint8", "bool"}
 MAX_ELEMENTS = 1 << 26
@@ -105,14 +109,69 @@ def decode_game(message: pb.Game, observation_dim: int, action_count: int) -> Ga
 
 
 BATCH_FIELDS = Batch._fields
+# what the replay sends for each field (muzero_core/replay_buffer.py `_windows`): any other dtype
+# is a peer that is not ours, and the learner's torch code would fail on it or, worse, cast it
+BATCH_DTYPES = {name: "float32" for name in BATCH_FIELDS} | {
+    "actions": "int64", "position_ids": "int64", "target_steps": "int64"}
+
+
+@dataclass(frozen=True)
+class BatchShape:
+    """The shape a batch must have for this learner: rows B (None: any), K, O, A, and whether the
+    replay leaves the bootstrap to the learner (a target network: [B, K+1, O] and [B, K+1]) or
+    sends whole targets (both empty: [B, 0, O] and [B, 0])."""
+    rows: int | None
+    unroll_steps: int
+    observation_dim: int
+    action_count: int
+    bootstrap: bool
+
+
+def batch_shapes(shape: BatchShape, rows: int) -> dict[str, tuple[int, ...]]:
+    b, k1, o, a = rows, shape.unroll_steps + 1, shape.observation_dim, shape.action_count
+    kb = k1 if shape.bootstrap else 0
+    return {"observations": (b, k1, o), "actions": (b, k1 - 1), "target_rewards": (b, k1),
+            "target_values": (b, k1), "target_policies": (b, k1, a), "mask": (b, k1),
+            "policy_mask": (b, k1), "weights": (b,), "position_ids": (b,), "target_mask": (b, k1),
+            "target_steps": (b,), "bootstrap_observations": (b, kb, o), "bootstrap_discounts": (b, kb)}
 
 
 def encode_batch(batch: Batch) -> pb.Batch:
     return pb.Batch(**{name: encode_array(getattr(batch, name)) for name in BATCH_FIELDS})
 
 
-def decode_batch(message: pb.Batch) -> Batch:
-    return Batch(**{name: decode_array(getattr(message, name), name) for name in BATCH_FIELDS})
+def _inferred_shape(message: pb.Batch) -> BatchShape:
+    """Without a config to hold it to: the shape the batch's own leading fields declare, so that
+    at least every field agrees with every other."""
+    def dims(name: str, count: int) -> tuple[int, ...]:
+        found = tuple(int(d) for d in getattr(message, name).shape)
+        if len(found) != count:
+            raise WireError(f"{name}: {len(found)} dimensions, must be {count}")
+        return found
+    _, k1, o = dims("observations", 3)
+    a = dims("target_policies", 3)[2]
+    kb = dims("bootstrap_discounts", 2)[1]
+    if k1 < 1 or kb not in (0, k1):
+        raise WireError(f"bootstrap_discounts: {kb} columns, must be 0 or K+1 = {k1}")
+    return BatchShape(None, k1 - 1, o, a, bootstrap=kb > 0)
+
+
+def decode_batch(message: pb.Batch, shape: BatchShape | None = None) -> Batch:
+    """Every field with its dtype, its shape (from `shape`, or consistent with the others when it
+    is None) and finite values where it is a float."""
+    shape = shape or _inferred_shape(message)
+    rows = shape.rows
+    if rows is None:
+        declared = tuple(message.position_ids.shape)
+        if len(declared) != 1:
+            raise WireError(f"position_ids: shape must be [B], got {list(declared)}")
+        rows = int(declared[0])
+    if rows < 1:
+        raise WireError(f"position_ids: a batch needs at least one row, got {rows}")
+    expected = batch_shapes(shape, rows)
+    return Batch(**{name: decode_array(getattr(message, name), name, BATCH_DTYPES[name], expected[name],
+                                       finite=BATCH_DTYPES[name] == "float32")
+                    for name in BATCH_FIELDS})
 
 
 def encode_state_dict(state: Mapping[str, torch.Tensor]) -> list[pb.NamedTensor]:
@@ -122,6 +181,7 @@ def encode_state_dict(state: Mapping[str, torch.Tensor]) -> list[pb.NamedTensor]
 
 def decode_state_dict(tensors, expected: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
     """Weights from the wire, checked name by name against the local network's state dict."""
+    import torch
     received = {t.name: t.tensor for t in tensors}
     missing = sorted(set(expected) - set(received))
     extra = sorted(set(received) - set(expected))

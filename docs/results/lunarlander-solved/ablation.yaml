@@ -1,5 +1,5 @@
 # The screens of diagnosis.md as one ablation table, made by
-#   .venv/bin/python bench/compare_grids.py --ablation docs/results/lunarlander-solved/ablation.yaml
+#   .venv/bin/python muzero_research/scripts/compare_grids.py --ablation docs/results/lunarlander-solved/ablation.yaml
 # Each row: a setting, its runs (seed -> run folder, relative to this file), and the row it changes
 # (`against`), compared on the seeds both have. l^g + l^c (both weights 1) unless named;
 # 30,000 training steps; the criterion's window (the final 10 %: evaluations at >= 27,000 steps).

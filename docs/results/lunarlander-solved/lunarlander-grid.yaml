@@ -7,7 +7,7 @@
 # resolves to these runs' configs. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/lunarlander-grid.yaml --jobs 2 \
 #       --out docs/results/lunarlander-solved
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid
 base: lunarlander
 seeds: 3

@@ -8,9 +8,9 @@
 # whose MuZero runs (a search per refresh) are the comparison:
 #   .venv/bin/muzero experiment docs/results/setup-differences/reanalysis-network-value.yaml \
 #       --out docs/results/setup-differences/reanalysis-network-value
-#   .venv/bin/python bench/compare_grids.py --pair \
+#   .venv/bin/python muzero_research/scripts/compare_grids.py --pair \
 #       docs/results/experiments/paper-cartpole-reference-budget docs/results/setup-differences/reanalysis-network-value
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: reanalysis-network-value
 base: cartpole
 seeds: 10

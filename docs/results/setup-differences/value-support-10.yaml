@@ -5,9 +5,9 @@
 # whose MuZero runs (value support 20) are the comparison:
 #   .venv/bin/muzero experiment docs/results/setup-differences/value-support-10.yaml \
 #       --out docs/results/setup-differences/value-support-10
-#   .venv/bin/python bench/compare_grids.py --pair \
+#   .venv/bin/python muzero_research/scripts/compare_grids.py --pair \
 #       docs/results/experiments/paper-cartpole-reference-budget docs/results/setup-differences/value-support-10
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: value-support-10
 base: cartpole
 seeds: 10

@@ -8,7 +8,7 @@
 # steps. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-beta04-lrdecay01/grid.yaml \
 #       --jobs 3 --variants lg-lc --out docs/results/lunarlander-solved/grid-beta04-lrdecay01
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-beta04-lrdecay01
 base: lunarlander
 seeds: 3

@@ -16,7 +16,7 @@
 #       --jobs 3 --variants lg-lc --seeds 6 --out docs/results/lunarlander-solved/grid-beta04
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-beta04/grid.yaml \
 #       --jobs 3 --variants muzero --seeds 6 --out docs/results/lunarlander-solved/grid-beta04
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-beta04
 base: lunarlander
 seeds: 3

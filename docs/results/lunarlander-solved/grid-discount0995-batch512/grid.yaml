@@ -8,7 +8,7 @@
 # it, rewards unscaled, 30,000 training steps. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-discount0995-batch512/grid.yaml \
 #       --jobs 3 --variants lg-lc --out docs/results/lunarlander-solved/grid-discount0995-batch512
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-discount0995-batch512
 base: lunarlander
 seeds: 3

@@ -9,7 +9,7 @@
 # Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-discount0995-ratio005/grid.yaml \
 #       --jobs 3 --variants lg-lc --out docs/results/lunarlander-solved/grid-discount0995-ratio005
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-discount0995-ratio005
 base: lunarlander
 seeds: 3

@@ -10,7 +10,7 @@
 # unscaled, 30,000 training steps. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-discount0995-reanalyse05/grid.yaml \
 #       --jobs 3 --variants lg-lc --out docs/results/lunarlander-solved/grid-discount0995-reanalyse05
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-discount0995-reanalyse05
 base: lunarlander
 seeds: 3

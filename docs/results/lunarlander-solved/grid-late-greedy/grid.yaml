@@ -9,7 +9,7 @@
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-late-greedy/grid.yaml \
 #       --jobs 3 --out docs/results/lunarlander-solved/grid-late-greedy
 # (--variants lg-lc first, to read l^g + l^c before MuZero runs). Format:
-# muzero_cli/experiments/paper-cartpole.yaml.
+# muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-late-greedy
 base: lunarlander
 seeds: 3

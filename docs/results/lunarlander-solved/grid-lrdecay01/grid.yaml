@@ -9,7 +9,7 @@
 # gymnasium ships it, rewards unscaled, 30,000 training steps. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-lrdecay01/grid.yaml \
 #       --jobs 3 --variants lg-lc --out docs/results/lunarlander-solved/grid-lrdecay01
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-lrdecay01
 base: lunarlander
 seeds: 3

@@ -7,7 +7,7 @@
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-ratio005-lrdecay01/grid.yaml \
 #       --jobs 3 --out docs/results/lunarlander-solved/grid-ratio005-lrdecay01
 # (--variants lg-lc first, to read l^g + l^c before MuZero runs). Format:
-# muzero_cli/experiments/paper-cartpole.yaml.
+# muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-ratio005-lrdecay01
 base: lunarlander
 seeds: 3

@@ -5,7 +5,7 @@
 # gymnasium ships it, rewards unscaled, 3 seeds, 30,000 training steps. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-ratio005/grid.yaml \
 #       --jobs 3 --out docs/results/lunarlander-solved/grid-ratio005
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-ratio005
 base: lunarlander
 seeds: 3

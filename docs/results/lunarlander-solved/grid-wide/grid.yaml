@@ -8,7 +8,7 @@
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/grid-wide/grid.yaml \
 #       --jobs 3 --out docs/results/lunarlander-solved/grid-wide
 # (--variants lg-lc first, to read l^g + l^c before MuZero runs). Format:
-# muzero_cli/experiments/paper-cartpole.yaml.
+# muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-grid-wide
 base: lunarlander
 seeds: 3

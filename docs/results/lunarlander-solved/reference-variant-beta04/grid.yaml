@@ -9,7 +9,7 @@
 # comparing. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/reference-variant-beta04/grid.yaml \
 #       --jobs 3 --out docs/results/lunarlander-solved/reference-variant-beta04
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-reference-variant-beta04
 base: lunarlander
 seeds: 3

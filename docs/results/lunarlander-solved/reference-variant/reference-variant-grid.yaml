@@ -7,7 +7,7 @@
 # by 3 before comparing. Made with
 #   .venv/bin/muzero experiment docs/results/lunarlander-solved/reference-variant/reference-variant-grid.yaml \
 #       --jobs 3 --out docs/results/lunarlander-solved/reference-variant
-# Format: muzero_cli/experiments/paper-cartpole.yaml.
+# Format: muzero_research/experiments/paper-cartpole.yaml.
 name: lunarlander-reference-variant
 base: lunarlander
 seeds: 3

@@ -1,0 +1,121 @@
+"""One schedule for both modes (muzero_core/schedule.py): when to evaluate and to checkpoint.
+The rule on its own; `muzero train` (every step seen) evaluating and checkpointing exactly where
+it says; and the evaluator service, following a real learner's weights over gRPC, taking the
+same decisions for the same sequence of published steps."""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import threading
+from pathlib import Path
+
+import pytest
+import torch
+from service_helpers import TINY, wait_for
+from test_health_truth import serve
+
+from muzero_cli.embedded_trainer import EmbeddedTrainer
+from muzero_core.config import load_config
+from muzero_core.networks import MuZeroNetwork, NetworkShape
+from muzero_core.schedule import GREEDY, REFERENCE, EvaluationSchedule, checkpoint_due, due
+from services.context import ServiceContext
+from services.evaluator import EvaluatorService
+from services.learner import ParametersServicer
+from services.runtime import Security, ServiceRuntime
+from services.settings import add_serve_arguments, settings_from_args
+from services.wire import muzero_pb2_grpc as pb_grpc
+from services.wire.fingerprint import make_fingerprint
+
+
+def evaluated_steps(path: Path) -> list[int]:
+    with open(path) as f:
+        return [int(float(row["training_step"])) for row in csv.DictReader(f)]
+
+
+def decisions(schedule: EvaluationSchedule, steps: list[int]) -> dict[str, list[int]]:
+    taken: dict[str, list[int]] = {p: [] for p in schedule.intervals}
+    for step in steps:
+        for protocol in schedule.take(step):
+            taken[protocol].append(step)
+    return taken
+
+
+def test_every_step_seen_evaluates_at_the_multiples_and_the_end() -> None:
+    config = load_config("cartpole", ["eval_interval=10", "reference_eval_interval=25",
+                                      "training_steps=57"])
+    taken = decisions(EvaluationSchedule(config), list(range(58)))
+    assert taken == {GREEDY: [0, 10, 20, 30, 40, 50, 57], REFERENCE: [0, 25, 50, 57]}
+
+
+def test_sparse_steps_take_the_first_of_each_window_without_drifting() -> None:
+    config = load_config("cartpole", ["eval_interval=10", "training_steps=50"])
+    # a learner publishing every 7 steps: 0 7 14 21 28 35 42 49, then the final 50
+    taken = decisions(EvaluationSchedule(config), [*range(0, 50, 7), 50])
+    assert taken[GREEDY] == [0, 14, 21, 35, 42, 50]  # not 0, 14, 28, 42 (last + interval)
+
+
+def test_a_resumed_schedule_goes_on_from_its_last_step() -> None:
+    config = load_config("cartpole", ["eval_interval=10", "training_steps=100"])
+    schedule = EvaluationSchedule(config, {GREEDY: 30})
+    assert decisions(schedule, [30, 31, 39, 40, 41])[GREEDY] == [40]
+    assert not due(40, 40, 10, final=True)  # the same snapshot again is never due twice
+    assert due(None, 13, 10, final=False)  # never evaluated: the first step seen
+
+
+def test_checkpoints_every_interval_and_at_the_last_step() -> None:
+    config = load_config("cartpole", ["checkpoint_interval=7", "pretrain_steps=3", "reconstruction_weight=1",
+                                      "training_steps=20"])
+    assert [s for s in range(24) if checkpoint_due(config, s)] == [0, 7, 14, 21, 23]
+
+
+def test_muzero_train_evaluates_and_checkpoints_where_the_schedule_says(tmp_path: Path) -> None:
+    overrides = [*TINY[:-1], "training_steps=25", "eval_interval=10", "checkpoint_interval=7",
+                 "eval_episodes=1", "min_replay_positions=64", "deterministic=true"]
+    config = load_config("cartpole", overrides)
+    written: list[int] = []
+
+    class Recording(EmbeddedTrainer):  # the folder keeps the last two: record each as written
+        def _checkpoint(self) -> None:
+            written.append(self.learner.step)
+            super()._checkpoint()
+
+    Recording(config, tmp_path, show_progress=False).run()
+    evaluated = evaluated_steps(tmp_path / "eval.csv")
+    assert evaluated == decisions(EvaluationSchedule(config), list(range(26)))[GREEDY] == [0, 10, 20, 25]
+    assert written == [s for s in range(1, 26) if checkpoint_due(config, s)] == [7, 14, 21, 25]
+
+
+@pytest.mark.parametrize("published", [[0, 7, 14, 21, 28, 35, 42, 49, 50]])
+def test_the_evaluator_service_takes_the_same_decisions(tmp_path: Path, published: list[int]) -> None:
+    overrides = [*TINY[:-1], "training_steps=50", "eval_interval=10", "eval_episodes=1"]
+    config = load_config("cartpole", overrides)
+    shape = NetworkShape.from_config(config, 4, 2)
+    fingerprint = make_fingerprint(config, 4, 2)
+    params = ParametersServicer(fingerprint)
+    learner = serve(params, pb_grpc.add_ParametersServicer_to_server)
+    parser = argparse.ArgumentParser()
+    add_serve_arguments(parser)
+    args = parser.parse_args(["evaluator", "--grpc-port", "0", "--metrics-port", "0",
+                              "--learner-address", f"127.0.0.1:{learner.port}", "--out", str(tmp_path),
+                              *[x for item in overrides for x in ("--set", item)]])
+    settings = settings_from_args(args)
+    runtime = ServiceRuntime("evaluator", "127.0.0.1", 0, None, Security(), settings.max_message_bytes)
+    evaluator = EvaluatorService(ServiceContext(settings, runtime, fingerprint, shape))
+    torch.manual_seed(0)
+    weights = MuZeroNetwork(shape).state_dict()
+    runner = threading.Thread(target=evaluator.run, daemon=True)
+    try:
+        runner.start()
+        for version, step in enumerate(published, start=1):
+            params.publish(version, step, step, weights)
+            # one decision per published step: the next is published once this one is taken
+            wait_for(lambda v=version: evaluator.decided_version == v, 60, f"a decision on version {version}")
+        evaluated = evaluated_steps(tmp_path / "eval.csv")
+        expected = decisions(EvaluationSchedule(config), published)[GREEDY]
+        assert evaluated == expected == [0, 14, 21, 35, 42, 50]
+    finally:
+        runtime.stop_event.set()
+        runner.join(10)
+        runtime.stop(0)
+        learner.stop(0)
