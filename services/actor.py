@@ -4,10 +4,11 @@ games pushed to replay with retries. Each game carries a unique key, so a retrie
 in fact landed is not stored twice. On SIGTERM, games in progress are dropped (never sent half)
 and finished ones are pushed before exiting.
 
-Given one replay address and MUZERO_REDIS_URL, the replay shards are the registry's slots: the actor pushes
-to the one its id prefers among the live ones and keeps a game not yet acknowledged on its slot,
-following the slot to its new address after a restart (shard_registry.ShardPicker); calls fail
-fast then (no wait_for_ready), so that a retry goes to where the slot is now."""
+Given one replay address and MUZERO_REDIS_URL, the replay shards are the registry's slots: the
+actor pushes to the one its ticket (its number among the actors) gives among the live ones and
+keeps a game not yet acknowledged on its slot, following the slot to its new address after a
+restart (shard_registry.ShardPicker); calls fail fast then (no wait_for_ready), so that a retry
+goes to where the slot is now."""
 
 from __future__ import annotations
 
@@ -27,7 +28,13 @@ from services.health_board import essential_thread
 from services.metrics import ActorMetrics
 from services.runtime import Backoff, connect, refused_for_good
 from services.shard_assignment import replay_addresses, shard_for
-from services.shard_registry import ShardMembership, ShardPicker, ShardRegistry, client_registry
+from services.shard_registry import (
+    ShardMembership,
+    ShardPicker,
+    ShardRegistry,
+    actor_ticket,
+    client_registry,
+)
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_game
@@ -51,9 +58,12 @@ class ActorService:
         self.picker: ShardPicker | None = None
         if client_registry(replay_addresses(ctx.settings.replay_address)):
             settings = ctx.settings
-            membership = ShardMembership(ShardRegistry(settings.redis_url, settings.redis_prefix)).start()
-            self.picker = ShardPicker(membership, settings.actor_id, lambda address: pb_grpc.ReplayStub(
-                connect(address, settings.security, settings.max_message_bytes)))
+            registry = ShardRegistry(settings.redis_url, settings.redis_prefix)
+            membership = ShardMembership(registry).start()
+            self.picker = ShardPicker(
+                membership, settings.actor_id, actor_ticket(registry, settings.actor_id),
+                lambda address: pb_grpc.ReplayStub(
+                    connect(address, settings.security, settings.max_message_bytes)))
         else:
             self.replay = ctx.replay_stub()
         self.pending: queue.Queue[pb.Game | None] = queue.Queue(maxsize=MAX_PENDING_GAMES)

@@ -343,28 +343,41 @@ def membership_from_environment(
     return membership, stub
 
 
-def preferred_slot(identity: str, slots: list[int]) -> int:
-    """Rendezvous hashing: the slot an identity prefers among `slots`, so that a slot joining
-    or leaving moves only the identities that prefer it."""
-    def score(slot: int) -> int:
-        digest = hashlib.blake2b(f"{identity}/{slot}".encode(), digest_size=8).digest()
-        return int.from_bytes(digest, "little")
-    return max(slots, key=score)
+def actor_ticket(registry: ShardRegistry, identity: str) -> int:
+    """This actor's number among the stack's actors (`PREFIX:actor-tickets`, one INCR), which
+    spreads actors evenly over the slots; while Redis is away, a hash of its id instead."""
+    try:
+        return int(registry.client.incr(f"{registry.prefix}:actor-tickets"))
+    except redis.RedisError as exc:
+        log.warning("actor %s: no ticket from Redis (%s): a hash of its id spreads it instead",
+                    identity, exc)
+        return int.from_bytes(hashlib.blake2b(identity.encode(), digest_size=8).digest(), "little")
+
+
+def ticket_slot(ticket: int, slots: list[int]) -> int:
+    """The slot of the actor holding `ticket` among `slots`: consecutive tickets go round the
+    slots, so N actors started together are never more than one apart per slot (a hash of the
+    ids left 8 actors all on one of 2 slots in 1 stack of 128, and 4 rarely split 2/2). A slot
+    joining or leaving moves more actors than a hash would; a move costs nothing (a game not yet
+    acknowledged stays with its slot, ShardPicker)."""
+    ordered = sorted(slots)
+    return ordered[ticket % len(ordered)]
 
 
 GONE_AFTER_S = 60.0  # an actor's slot without a live lease this long is gone: the actor moves
 
 
 class ShardPicker:
-    """The slot an actor pushes to: its preferred one (rendezvous hash of its id) among the live
-    slots and its own, kept while its slot is away (a restart) up to GONE_AFTER_S, following the
+    """The slot an actor pushes to: the one its ticket gives among the live slots and its own
+    (ticket_slot), kept while its slot is away (a restart) up to GONE_AFTER_S, following the
     slot to its new address. A game not yet acknowledged stays with its slot until then: it is
     deduplicated by game key there, so a retry that had in fact landed is not stored twice."""
 
-    def __init__(self, membership: ShardMembership, identity: str, stub_for: Callable[[str], object],
-                 gone_after_s: float = GONE_AFTER_S) -> None:
+    def __init__(self, membership: ShardMembership, identity: str, ticket: int,
+                 stub_for: Callable[[str], object], gone_after_s: float = GONE_AFTER_S) -> None:
         self.membership = membership
         self.identity = identity
+        self.ticket = ticket
         self.stub_for = stub_for
         self.gone_after_s = gone_after_s
         self.slot: int | None = None
@@ -389,7 +402,7 @@ class ShardPicker:
             candidates = set(live) | (set() if gone else {self.slot})
             if not candidates:
                 return None
-            slot = preferred_slot(self.identity, sorted(candidates))
+            slot = ticket_slot(self.ticket, list(candidates))
         if slot != self.slot:
             if self.slot is not None:
                 why = f"shard {self.slot} is gone" if gone else f"shard {slot} joined"

@@ -77,6 +77,17 @@ def learner_problem(learner: str, reason: str) -> float:
     return metric_in_container(learner, 9102, f'muzero_health_problem{{reason="{reason}"}}')
 
 
+def shard_problem(project: ComposeProject, redis: str, slots) -> str:
+    """What each shard stores and where each actor sends its games (its log's last pick)."""
+    lines = [f"stored: { {s: stored(redis, s) for s in slots} }"]
+    for actor in project.containers("actor"):
+        log = docker("logs", "--tail", "400", actor, check=False)
+        picks = [line for line in (log.stdout + log.stderr).splitlines()
+                 if "replay shard" in line or "replay unavailable" in line or "Error" in line]
+        lines.append(f"actor {actor[:12]}: " + " | ".join(picks[-4:]))
+    return "\n".join(lines)
+
+
 def replays_scraped(port: int, ips: set[str]) -> bool:
     try:
         result = prometheus_query(port, 'up{job="replay"}')
@@ -108,7 +119,8 @@ def test_two_replay_shards_by_scale_train_and_survive_a_killed_shard(image_varia
         wait_for_training(prometheus_port, actor_ips, timings, started)
 
         # both shards: games from the actors, batches for the learner, scraped, listed
-        wait_until(lambda: all(stored(redis, s) > 0 for s in by_slot), 240, "games in both shards")
+        wait_until(lambda: all(stored(redis, s) > 0 for s in by_slot), 240, "games in both shards",
+                   problem=lambda: shard_problem(project, redis, by_slot))
         wait_until(lambda: all(sampled(r) > 0 for r in replays), 240, "batches from both shards")
         replay_ips = set().union(*(container_ip(s, network) for s in inspect(replays)))
         assert len(replay_ips) == SHARDS

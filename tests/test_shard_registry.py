@@ -17,9 +17,10 @@ from services.shard_registry import (
     ShardLease,
     ShardPicker,
     ShardRegistry,
+    actor_ticket,
     client_registry,
-    preferred_slot,
     slot_prefix,
+    ticket_slot,
 )
 
 TTL = 1.5  # seconds: short leases, so that expiry is quick to watch
@@ -114,10 +115,10 @@ class FakeMembership:
 
 def test_an_actor_keeps_its_game_on_its_slot_and_follows_it() -> None:
     membership = FakeMembership()
-    picker = ShardPicker(membership, "actor-7", lambda address: f"stub->{address}", gone_after_s=0.5)
+    picker = ShardPicker(membership, "actor-7", 7, lambda address: f"stub->{address}", gone_after_s=0.5)
     assert picker.pick(in_flight=False) is None  # nothing live yet
     membership.set({0: "a:1", 1: "b:1"}, {0, 1})
-    own = preferred_slot("actor-7", [0, 1])
+    own = ticket_slot(7, [0, 1])
     other = 1 - own
     addresses = {0: "a:1", 1: "b:1"}
     assert picker.pick(in_flight=False) == f"stub->{addresses[own]}"
@@ -132,11 +133,18 @@ def test_an_actor_keeps_its_game_on_its_slot_and_follows_it() -> None:
     assert picker.pick(in_flight=True) == f"stub->{addresses[other]}"
 
 
-def test_rendezvous_moves_only_the_actors_of_a_slot_that_joins() -> None:
-    actors = [f"actor-{i}" for i in range(64)]
-    before = {a: preferred_slot(a, [0, 1]) for a in actors}
-    after = {a: preferred_slot(a, [0, 1, 2]) for a in actors}
-    moved = [a for a in actors if before[a] != after[a]]
-    assert all(after[a] == 2 for a in moved)
-    assert 10 <= len(moved) <= 35  # about a third
-    assert {0, 1} <= set(before.values())
+def test_actors_started_together_split_evenly_over_the_slots(redis_server, prefix) -> None:
+    shards = registry(redis_server, prefix)
+    tickets = [actor_ticket(shards, f"actor-{i}") for i in range(8)]
+    assert len(set(tickets)) == 8
+    for slots in ([0, 1], [0, 1, 2], [0, 2, 5]):  # live slots need not be contiguous
+        counts = [sum(ticket_slot(t, slots) == s for t in tickets) for s in slots]
+        assert max(counts) - min(counts) <= 1, (slots, counts)
+    picks = [ticket_slot(t, [1, 0]) for t in tickets]
+    assert picks == [ticket_slot(t, [0, 1]) for t in tickets]  # the order given does not matter
+
+
+def test_an_actor_without_redis_still_gets_a_ticket(redis_server, prefix) -> None:
+    away = ShardRegistry("redis://127.0.0.1:1", prefix)  # nothing listens on port 1
+    assert actor_ticket(away, "actor-3") == actor_ticket(away, "actor-3")
+    assert actor_ticket(away, "actor-3") != actor_ticket(away, "actor-4")

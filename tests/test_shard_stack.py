@@ -14,7 +14,7 @@ import pytest
 import redis
 from service_helpers import metric, start_service, wait_for
 
-from services.shard_registry import preferred_slot, slot_prefix
+from services.shard_registry import slot_prefix
 
 pytestmark = pytest.mark.slow  # six processes, ~2 minutes on two cores
 
@@ -52,10 +52,8 @@ def test_two_shards_by_identical_replicas_train_and_survive_a_killed_shard(tmp_p
         learner = start_service("learner", tmp_path / "learner", replay_port=replays[0].grpc_port,
                                 overrides=COMMON, env=env)
         services.append(learner)
-        # ids that the rendezvous hash puts two on each slot (actor-0..3 all prefer slot 1: a hash
-        # balances many actors, not four)
-        ids = ["actor-0", "actor-1", "actor-4", "actor-5"]
-        assert sorted(preferred_slot(i, [0, 1]) for i in ids) == [0, 0, 1, 1]
+        # four actors: their tickets split them two per slot (shard_registry.ticket_slot)
+        ids = [f"actor-{i}" for i in range(4)]
         actors = [start_service("actor", tmp_path / name, replay_port=replays[0].grpc_port,
                                 learner_port=learner.grpc_port, overrides=COMMON, env=env,
                                 extra=["--actor-id", name], name=name) for name in ids]
