@@ -5,7 +5,7 @@
 # Replay scales by shards the same way: `--scale replay=2` runs two, each holding a slot of its
 # own in Redis (its games under MUZERO_REDIS_PREFIX-shardI, slot 0 under the prefix itself); the
 # actors push to one each, the learner samples across all, and a restarted replica takes its
-# own slot, and games, back (services/shard_registry.py; deploy/README.md, "Replay shards").
+# own slot, and games, back (services/shards/shard_registry.py; deploy/README.md, "Replay shards").
 #
 # Grafana: http://127.0.0.1:3000 (dashboard "MuZero", read-only without logging in; the admin
 # password is GRAFANA_ADMIN_PASSWORD, or one generated at first start and printed to Grafana's

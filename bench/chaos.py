@@ -1,6 +1,6 @@
 """The long chaos run: every few seconds a random service or Redis is SIGKILLed or frozen
 (SIGSTOP, then SIGCONT 1-3 s later) while the launcher's restart policy brings back what died;
-at the end, the checks of tests/test_chaos.py (services/chaos.py, shared): every acknowledged
+at the end, the checks of tests/test_chaos.py (muzero_bench/chaos.py, shared): every acknowledged
 game in Redis exactly once, no orphan keys, weights version and checkpointed step never back,
 training progressed, everything SERVING again.
 
@@ -21,7 +21,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))  # run as a script from anywhere
 
-from services.chaos import CHAOS_OVERRIDES, ChaosRun, ChaosSettings  # noqa: E402
+from muzero_bench.chaos import CHAOS_OVERRIDES, ChaosRun, ChaosSettings  # noqa: E402
 
 
 def main(argv: list[str] | None = None) -> int:

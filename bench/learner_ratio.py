@@ -7,7 +7,7 @@ For each shard count it times the in-process learner, then right after it the le
 by that many shards (their replays filled to a full window first, nobody else pushing), from
 3 s after its first step; the ratio is of those two neighbouring windows, so that a drift of the
 shared machine shows between rows rather than as a false ratio. It reuses
-`muzero bench services`' own pieces (muzero_cli/bench_services.py)."""
+`muzero bench services`' own pieces (muzero_bench/bench_services.py)."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from muzero_cli.bench_services import (  # noqa: E402
+from muzero_bench.bench_services import (  # noqa: E402
     OVERRIDES,
     Service,
     encode_game,
@@ -31,7 +31,7 @@ from muzero_cli.bench_services import (  # noqa: E402
     make_fingerprint,
     record_games,
 )
-from services.local_redis import LocalRedis  # noqa: E402
+from services.runtime.local_redis import LocalRedis  # noqa: E402
 
 
 def fed(shards: int, directory: Path, redis: LocalRedis, fingerprint: bytes, games: list[bytes],

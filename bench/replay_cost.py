@@ -23,12 +23,12 @@ from pathlib import Path
 import numpy as np
 from prometheus_client import CollectorRegistry
 
-import muzero_cli.bench_services as bs
+import muzero_bench.bench_services as bs
 from muzero_core.config import load_config
-from services.local_redis import LocalRedis
-from services.metrics import ReplayMetrics
-from services.replay import ReplayServicer
-from services.replay_store import RedisReplayStore
+from services.replay.replay_service import ReplayServicer
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.local_redis import LocalRedis
+from services.runtime.metrics import ReplayMetrics
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import decode_batch, encode_array, encode_game
 from services.wire.fingerprint import make_fingerprint

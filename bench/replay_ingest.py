@@ -17,9 +17,9 @@ from pathlib import Path
 
 import numpy as np
 
-import muzero_cli.bench_services as bs
+import muzero_bench.bench_services as bs
 from muzero_core.config import load_config
-from services.local_redis import LocalRedis
+from services.runtime.local_redis import LocalRedis
 from services.wire.codec import encode_game
 from services.wire.fingerprint import make_fingerprint
 

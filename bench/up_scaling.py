@@ -23,8 +23,8 @@ import tempfile
 import time
 from pathlib import Path
 
-from services.local_redis import LocalRedis
-from services.system_view import SERVICES_FILE, ServiceState, collect, read_endpoints
+from services.runtime.local_redis import LocalRedis
+from services.runtime.system_view import SERVICES_FILE, ServiceState, collect, read_endpoints
 
 START_TIMEOUT_S = 180.0
 STOP_TIMEOUT_S = 90.0

@@ -56,6 +56,7 @@ COPY muzero_core ./muzero_core
 COPY muzero_cli ./muzero_cli
 COPY muzero_research ./muzero_research
 COPY services ./services
+COPY muzero_bench ./muzero_bench
 # the pinned dependencies of pyproject.toml; torch==2.13.0 is already there. Byte code compiled
 # now (the image runs read-only as 10001), except torch's Python 3.12-only test files
 RUN if ls /wheels/*.whl >/dev/null 2>&1; then \

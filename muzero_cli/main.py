@@ -54,21 +54,21 @@ def _train(args: argparse.Namespace) -> int:
 
 def _bench(args: argparse.Namespace) -> int:
     if args.what == "services":
-        from muzero_cli.bench_services import ACTOR_COUNTS, run_services_bench
+        from muzero_bench.bench_services import ACTOR_COUNTS, run_services_bench
 
         counts = tuple(int(n) for n in args.actors.split(",")) if args.actors else ACTOR_COUNTS
         print(json.dumps(run_services_bench(quick=args.quick, actor_counts=counts, seconds=args.seconds,
                                             replay_shards=args.replay_shards), indent=1))
         return 0
-    from muzero_cli.bench_command import run_benchmarks
+    from muzero_bench.bench_command import run_benchmarks
 
     print(json.dumps(run_benchmarks(quick=args.quick), indent=1))
     return 0
 
 
 def _serve(args: argparse.Namespace) -> int:
+    from services.runtime.settings import settings_from_args
     from services.serve import serve
-    from services.settings import settings_from_args
 
     return serve(settings_from_args(args))
 
@@ -81,7 +81,7 @@ def _up(args: argparse.Namespace) -> int:
 
 
 def _health(args: argparse.Namespace) -> int:
-    from services.health_probe import probe
+    from services.runtime.health_probe import probe
 
     return probe(args.address, args.service, args.timeout, args.tls_ca)
 
@@ -130,7 +130,7 @@ def build_parser() -> argparse.ArgumentParser:
                        "actors are dealt out over them, the sampler and the learner sample across all")
     bench.set_defaults(func=_bench)
 
-    from services.settings import add_serve_arguments
+    from services.runtime.settings import add_serve_arguments
 
     serve = sub.add_parser(
         "serve", help="run one service of the distributed system",

@@ -15,7 +15,7 @@ from muzero_core.checkpoint import list_checkpoints
 from muzero_core.config import MuZeroConfig
 from muzero_core.replay_buffer import ReplayBuffer
 from muzero_core.self_play import env_spaces
-from services.replay_store import RedisReplayStore
+from services.replay.replay_store import RedisReplayStore
 
 log = logging.getLogger("muzero.up")
 

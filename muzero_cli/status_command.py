@@ -9,7 +9,7 @@ from dataclasses import asdict
 from pathlib import Path
 
 from muzero_core.config import ConfigError
-from services.system_view import (
+from services.runtime.system_view import (
     HEALTHY,
     SERVICES_FILE,
     ServiceState,
@@ -47,7 +47,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def with_shard_names(states: list[ServiceState]) -> list[ServiceState]:
     """A replay found through Prometheus (`replay@ADDRESS`) named by the shard slot it holds
-    (services/shard_registry.py), `replay-shard1@ADDRESS`: the replicas of a scaled replay are
+    (services/shards/shard_registry.py), `replay-shard1@ADDRESS`: the replicas of a scaled replay are
     otherwise only addresses. Slot 0 keeps `replay@` (it is what one replay always was, its
     games under the run's own prefix), named services (`muzero up`'s, --address) their names."""
     named = []

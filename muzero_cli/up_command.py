@@ -8,11 +8,11 @@ A service that exits is restarted (services/launcher.py: same ports and log, exp
 backoff), the run's own redis-server too. It ends when the evaluator has scored the last training
 step, on Ctrl-C, SIGTERM or SIGHUP (a closed terminal), or (exit code 1) when one service crashes
 5 times within 60 s. Killed outright (SIGKILL), it takes its processes with it: each gets SIGTERM
-from the kernel (services/parent_death.py) and exits within seconds.
+from the kernel (services/runtime/parent_death.py) and exits within seconds.
 
 One `muzero up` per folder: it locks OUT/up.lock and every process it starts holds the lock too,
 so a second one on the folder waits for the last of them to end (a killed run's, seconds) and
-refuses if it does not (exit 2). Its Redis prefix is claimed for the run (services/run_claim.py):
+refuses if it does not (exit 2). Its Redis prefix is claimed for the run (services/runtime/run_claim.py):
 a prefix another run holds is refused (exit 2), never shared.
 Actors stop first and push their finished games (bounded), and the last lines say what each
 actor pushed, over all its starts, and what it dropped. The games in Redis are then saved
@@ -35,7 +35,6 @@ from muzero_cli.replay_export import export_replay
 from muzero_cli.reward_plot import plot_rewards
 from muzero_cli.run_info import write_run_config
 from muzero_core.config import MuZeroConfig, load_config
-from services.folder_lock import FolderLock, FolderLocked
 from services.launcher import (
     ACTOR_SUMMARY,
     CrashLoop,
@@ -44,9 +43,10 @@ from services.launcher import (
     RedisNotAvailable,
     choose_redis,
 )
-from services.local_redis import LocalRedis
-from services.run_claim import RunConflict, claim_prefixes, run_id_of
-from services.system_view import (
+from services.runtime.folder_lock import FolderLock, FolderLocked
+from services.runtime.local_redis import LocalRedis
+from services.runtime.run_claim import RunConflict, claim_prefixes, run_id_of
+from services.runtime.system_view import (
     SERVICES_FILE,
     UNREACHABLE,
     Endpoint,

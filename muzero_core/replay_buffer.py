@@ -74,7 +74,7 @@ def window_games(max_games: int, max_positions: int, games: int, positions: int)
 def importance_weights(priorities: np.ndarray, total: float, positions: int, beta: float) -> np.ndarray:
     """(N P(j))^-beta with P(j) = priority_j / total over N positions, scaled so that the largest
     is 1: the one computation for a single buffer and for a batch drawn across replay shards
-    (services/replay_shards.py passes the totals of all shards)."""
+    (services/shards/replay_shards.py passes the totals of all shards)."""
     weights = (positions * (np.asarray(priorities, np.float64) / total)) ** (-beta)
     return (weights / weights.max()).astype(np.float32)
 
@@ -158,7 +158,7 @@ class ReplayBuffer:
                  value_targets: np.ndarray | None = None, validated: bool = False) -> int:
         """Store a game (under `game_id` if given: ids must grow) and evict the oldest beyond
         max_games or max_positions (see `over_window`). The replay service, which has checked
-        the game and computed its targets already (services/game_intake.py), passes them as
+        the game and computed its targets already (services/replay/game_intake.py), passes them as
         `value_targets` (z_0..z_T, those `targets_and_priorities` gives) with validated=True,
         so that neither is done twice per game."""
         if not validated:

@@ -23,12 +23,12 @@ import grpc
 
 from muzero_core.game import GameRecord
 from muzero_core.self_play import SelfPlay
-from services.context import ServiceContext
-from services.health_board import essential_thread
-from services.metrics import ActorMetrics
-from services.runtime import Backoff, connect, refused_for_good
-from services.shard_assignment import replay_addresses, shard_for
-from services.shard_registry import (
+from services.runtime.context import ServiceContext
+from services.runtime.grpc_runtime import Backoff, connect, refused_for_good
+from services.runtime.health_board import essential_thread
+from services.runtime.metrics import ActorMetrics
+from services.shards.shard_assignment import replay_addresses, shard_for
+from services.shards.shard_registry import (
     ShardMembership,
     ShardPicker,
     ShardRegistry,

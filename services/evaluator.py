@@ -18,9 +18,9 @@ from muzero_core import csv_rows
 from muzero_core.config import REFERENCE_EVAL_CSV
 from muzero_core.schedule import GREEDY, REFERENCE, EvaluationSchedule
 from muzero_core.self_play import evaluate_protocol, greedy_simulations
-from services.context import ServiceContext
-from services.metrics import EvaluatorMetrics
-from services.weights_follower import Snapshot
+from services.runtime.context import ServiceContext
+from services.runtime.metrics import EvaluatorMetrics
+from services.runtime.weights_follower import Snapshot
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 

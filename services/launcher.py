@@ -37,10 +37,10 @@ from pathlib import Path
 
 from muzero_core.config import load_config
 from services.actor import SUMMARY_PREFIX
-from services.local_redis import LocalRedis, ping
-from services.parent_death import EXIT_WITH_PARENT_ENV, die_with_parent
-from services.ports import free_port
-from services.redis_password import run_password
+from services.runtime.local_redis import LocalRedis, ping
+from services.runtime.parent_death import EXIT_WITH_PARENT_ENV, die_with_parent
+from services.runtime.ports import free_port
+from services.runtime.redis_password import run_password
 
 log = logging.getLogger("muzero.up")
 

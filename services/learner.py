@@ -18,13 +18,13 @@ from muzero_core import csv_rows
 from muzero_core.checkpoint import load_latest, remove_temporaries, save_checkpoint
 from muzero_core.learner import Learner
 from muzero_core.schedule import checkpoint_due
-from services.batch_feeder import ProcessFeeder, ThreadFeeder
-from services.batch_source import Event, SourceSpec
-from services.context import ServiceContext
-from services.metrics import LOSS_TERMS, LearnerMetrics
-from services.runtime import Backoff
-from services.shard_assignment import replay_addresses
-from services.wait_slots import UNLIMITED, WaitSlots
+from services.batches.batch_feeder import ProcessFeeder, ThreadFeeder
+from services.batches.batch_source import Event, SourceSpec
+from services.runtime.context import ServiceContext
+from services.runtime.grpc_runtime import Backoff
+from services.runtime.metrics import LOSS_TERMS, LearnerMetrics
+from services.runtime.wait_slots import UNLIMITED, WaitSlots
+from services.shards.shard_assignment import replay_addresses
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import BatchShape, encode_state_dict

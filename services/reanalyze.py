@@ -20,11 +20,11 @@ import numpy as np
 
 from muzero_core.search import SearchParams, params_from_config
 from muzero_core.self_play import reanalyse
-from services.context import ServiceContext
-from services.metrics import ReanalyzeMetrics
-from services.runtime import Backoff, refused_for_good
-from services.shard_assignment import replay_addresses
-from services.shard_registry import membership_from_environment
+from services.runtime.context import ServiceContext
+from services.runtime.grpc_runtime import Backoff, refused_for_good
+from services.runtime.metrics import ReanalyzeMetrics
+from services.shards.shard_assignment import replay_addresses
+from services.shards.shard_registry import membership_from_environment
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import WireError, decode_array, encode_array
 

@@ -11,18 +11,18 @@ import time
 from muzero_core.networks import NetworkShape
 from muzero_core.self_play import env_spaces
 from services.actor import ActorService
-from services.context import ServiceContext
 from services.evaluator import EvaluatorService
 from services.learner import LearnerService
-from services.metrics import ReplayMetrics
-from services.parent_death import EXIT_WITH_PARENT_ENV
-from services.priority_pool import SplitThreadPool
 from services.reanalyze import ReanalyzeService
-from services.replay import ReplayServicer, fingerprint_record
-from services.replay_store import FingerprintMismatch, RedisReplayStore, StoreUnavailable
-from services.runtime import Backoff, ServiceRuntime
-from services.settings import ServiceSettings
-from services.shard_registry import claim_replay_slot
+from services.replay.priority_pool import SplitThreadPool
+from services.replay.replay_service import ReplayServicer, fingerprint_record
+from services.replay.replay_store import FingerprintMismatch, RedisReplayStore, StoreUnavailable
+from services.runtime.context import ServiceContext
+from services.runtime.grpc_runtime import Backoff, ServiceRuntime
+from services.runtime.metrics import ReplayMetrics
+from services.runtime.parent_death import EXIT_WITH_PARENT_ENV
+from services.runtime.settings import ServiceSettings
+from services.shards.shard_registry import claim_replay_slot
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.fingerprint import make_fingerprint
 

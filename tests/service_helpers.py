@@ -20,12 +20,12 @@ from prometheus_client.parser import text_string_to_metric_families
 
 from muzero_core.config import MuZeroConfig, load_config
 from muzero_core.game import GameRecord
-from services.local_redis import LocalRedis
-from services.metrics import ReplayMetrics
-from services.ports import free_port
-from services.replay import ReplayServicer, fingerprint_record
-from services.replay_store import RedisReplayStore
-from services.runtime import Security, ServiceRuntime, connect
+from services.replay.replay_service import ReplayServicer, fingerprint_record
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.grpc_runtime import Security, ServiceRuntime, connect
+from services.runtime.local_redis import LocalRedis
+from services.runtime.metrics import ReplayMetrics
+from services.runtime.ports import free_port
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_game

@@ -14,7 +14,7 @@ from service_helpers import add_request, make_game, replay_server
 
 from muzero_core.config import load_config
 from services.learner import ParametersServicer
-from services.runtime import Security, ServiceRuntime, connect
+from services.runtime.grpc_runtime import Security, ServiceRuntime, connect
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_array, encode_array, encode_game

@@ -8,7 +8,7 @@ import pytest
 
 from muzero_core.game import GameRecord
 from muzero_core.replay_buffer import ReplayBuffer
-from services.batch_encoding import write_batch
+from services.batches.batch_encoding import write_batch
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import decode_batch, encode_batch
 

@@ -8,8 +8,8 @@ import threading
 import numpy as np
 from service_helpers import replay_server, wait_for
 
-from muzero_cli.bench_services import new_gate, record_games
-from muzero_cli.load_generator import (
+from muzero_bench.bench_services import new_gate, record_games
+from muzero_bench.load_generator import (
     ActorLoad,
     SamplerLoad,
     add_games_request,

@@ -3,7 +3,7 @@ seconds under 4 actors while the launcher's restart policy brings back what died
 acknowledged is lost or stored twice, no key is orphaned, the learner's weights version and
 checkpointed step never went back, training went on and everything serves again. Real
 processes, real gRPC, a real redis-server (AOF, fsync always). The long version with 8 actors:
-bench/chaos.py (the same services/chaos.py).
+bench/chaos.py (the same muzero_bench/chaos.py).
 
 The first tests here are fast: the restart policy's bookkeeping (with `sh` standing in for a
 service), and the checks themselves fed broken data, so that a chaos run that passes means it."""
@@ -25,8 +25,7 @@ import redis
 from service_helpers import REPO, TINY, RedisServer, make_game, wait_for
 from test_up import children_alive, stop_up, up_command
 
-from services import launcher
-from services.chaos import (
+from muzero_bench.chaos import (
     CATEGORIES,
     KILL,
     REDIS,
@@ -38,11 +37,12 @@ from services.chaos import (
     fault_schedule,
     longest_stall,
 )
+from services import launcher
 from services.launcher import CRASH_LOOP_CRASHES, CrashLoop, Launched, LocalStack
-from services.local_redis import ping
-from services.ports import free_port
-from services.replay_store import RedisReplayStore
-from services.system_view import SERVICES_FILE, collect, read_endpoints
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.local_redis import ping
+from services.runtime.ports import free_port
+from services.runtime.system_view import SERVICES_FILE, collect, read_endpoints
 
 CHAOS_S = 60.0  # faults for this long; with start (~40 s), settling and stopping: ~3 min here
 OVERRIDES = [*TINY, "replay_buffer_size=1000000", "checkpoint_interval=20"]  # nothing evicted
@@ -280,7 +280,7 @@ def test_up_itself_killed_and_restarted_among_service_faults_loses_nothing(tmp_p
     left, every acknowledged game is stored once and each was added once."""
     from test_up import NOWHERE, own_up_command
 
-    from services.chaos import UP, UpChaosRun
+    from muzero_bench.chaos import UP, UpChaosRun
 
     command = own_up_command(tmp_path, 10_000_000, ["replay_buffer_size=1000000", "checkpoint_interval=20"])
     prefix = command[command.index("--redis-prefix") + 1]

@@ -26,7 +26,7 @@ from muzero_core.checkpoint import CheckpointError, load_latest, remove_temporar
 from muzero_core.config import load_config
 from muzero_core.learner import Learner
 from muzero_core.networks import NetworkShape
-from services.runtime import Security, connect
+from services.runtime.grpc_runtime import Security, connect
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.fingerprint import make_fingerprint

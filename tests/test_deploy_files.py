@@ -125,8 +125,8 @@ def healthcheck_script(target: Path) -> Path:
 
 
 def settings_variables() -> set[str]:
-    """Every MUZERO_* variable services/settings.py reads."""
-    text = (REPO / "services" / "settings.py").read_text()
+    """Every MUZERO_* variable services/runtime/settings.py reads."""
+    text = (REPO / "services" / "runtime" / "settings.py").read_text()
     return {f"MUZERO_{name.upper()}" for name in re.findall(r'_(?:int_)?env\("(\w+)"', text)}
 
 
@@ -391,7 +391,7 @@ def test_kustomization_lists_every_manifest() -> None:
     kustomization = yaml.safe_load((K8S / "kustomization.yaml").read_text())
     files = {p.name for p in K8S.glob("*.yaml")} - {"kustomization.yaml"}
     assert set(kustomization["resources"]) == files
-    assert kustomization["replicas"] == [{"name": "actor", "count": 8}]
+    assert kustomization["replicas"] == [{"name": "actor", "count": 8}, {"name": "replay", "count": 1}]
     assert kustomization["images"][0]["name"] == "muzero-ssl"
 
 

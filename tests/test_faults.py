@@ -22,8 +22,8 @@ from service_helpers import (
 )
 
 from muzero_core.config import load_config
-from services.replay_store import RedisReplayStore
-from services.runtime import Security, connect
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.grpc_runtime import Security, connect
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import decode_batch

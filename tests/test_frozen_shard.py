@@ -25,7 +25,7 @@ from service_helpers import (
 from test_checkpoints import parameters_health
 
 from muzero_core.config import load_config
-from services.runtime import Security, connect
+from services.runtime.grpc_runtime import Security, connect
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.fingerprint import make_fingerprint
 

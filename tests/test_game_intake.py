@@ -1,4 +1,4 @@
-"""The replay's game intake (services/game_intake.py): the fast path accepts what the checked path
+"""The replay's game intake (services/replay/game_intake.py): the fast path accepts what the checked path
 (codec.decode_game + game_validation) accepts, with the same arrays and priorities, and every game
 it does not accept gets the checked path's error, text and type."""
 
@@ -9,8 +9,8 @@ import pytest
 from service_helpers import make_game
 
 from muzero_core.targets import targets_and_priorities
-from services.game_intake import intake_game
-from services.game_validation import GameLimits, GameRejected, check_game, checked_priorities
+from services.replay.game_intake import intake_game
+from services.replay.game_validation import GameLimits, GameRejected, check_game, checked_priorities
 from services.wire.codec import WireError, decode_game, encode_game
 
 LIMITS = GameLimits(max_steps=551)

@@ -8,7 +8,7 @@ import threading
 import pytest
 from service_helpers import wait_for
 
-from services.group_commit import GroupCommit
+from services.replay.group_commit import GroupCommit
 
 
 class Store:

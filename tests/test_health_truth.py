@@ -33,13 +33,13 @@ from test_poison import START_S, ScriptedReplay, assert_backs_off, tiny_batches
 from muzero_core.config import load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from services.actor import ActorService
-from services.context import ServiceContext
-from services.health_board import essential_thread
 from services.learner import LearnerService, ParametersServicer
-from services.replay_store import RedisReplayStore
-from services.runtime import Security, ServiceRuntime, connect
-from services.settings import add_serve_arguments, settings_from_args
-from services.weights_follower import WeightsFollower
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.context import ServiceContext
+from services.runtime.grpc_runtime import Security, ServiceRuntime, connect
+from services.runtime.health_board import essential_thread
+from services.runtime.settings import add_serve_arguments, settings_from_args
+from services.runtime.weights_follower import WeightsFollower
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_array, encode_state_dict

@@ -16,8 +16,8 @@ from test_poison import ScriptedReplay
 
 from muzero_core.config import load_config
 from muzero_core.replay_buffer import Batch, ReplayBuffer
-from services.game_validation import GameRejected, check_batch
-from services.runtime import Security, ServiceRuntime
+from services.replay.game_validation import GameRejected, check_batch
+from services.runtime.grpc_runtime import Security, ServiceRuntime
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import BatchShape, WireError, decode_batch, encode_array, encode_batch

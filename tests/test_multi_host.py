@@ -23,8 +23,8 @@ from netns_hosts import Host, HostNetwork, sh, skip_without_namespaces
 from service_helpers import REPO, SERVING, TINY, ServiceProcess, health_status, metric, wait_for
 
 from services.launcher import ACTOR_SUMMARY
-from services.ports import free_port
-from services.runtime import Security
+from services.runtime.grpc_runtime import Security
+from services.runtime.ports import free_port
 
 pytestmark = pytest.mark.slow  # long multi-process: services across three network-namespace hosts
 

@@ -18,9 +18,9 @@ from muzero_core.game import GameRecord
 from muzero_core.learner import Learner
 from muzero_core.networks import NetworkShape
 from muzero_core.replay_buffer import ReplayBuffer
-from services import replay as replay_module
-from services.game_validation import MAX_ABS_OBSERVATION, MAX_ABS_VALUE, GameLimits, check_game
-from services.runtime import Security, ServiceRuntime
+from services.replay import replay_service as replay_module
+from services.replay.game_validation import MAX_ABS_OBSERVATION, MAX_ABS_VALUE, GameLimits, check_game
+from services.runtime.grpc_runtime import Security, ServiceRuntime
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_array, encode_batch, encode_game
@@ -175,10 +175,11 @@ def tiny_batches() -> tuple[pb.Batch, pb.Batch]:
 
 
 def assert_backs_off(times: list[float], initial: float, maximum: float) -> None:
-    """Calls that came at `times` were retried with Backoff(initial, maximum) (services/runtime.py):
-    after each answer a pause of at least half the delay, which doubles from `initial` up to
-    `maximum`. So each gap is at least that long, however slow the machine, and the gaps grow: the
-    last of four or more (at least 4 x initial) is over twice the first (at most initial)."""
+    """Calls that came at `times` were retried with Backoff(initial, maximum)
+    (services/runtime/grpc_runtime.py): after each answer a pause of at least half the delay,
+    which doubles from `initial` up to `maximum`. So each gap is at least that long, however slow
+    the machine, and the gaps grow: the last of four or more (at least 4 x initial) is over twice
+    the first (at most initial)."""
     gaps = np.diff(times)
     assert len(gaps) >= 4
     least = [0.45 * min(initial * 2 ** k, maximum) for k in range(len(gaps))]

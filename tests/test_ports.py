@@ -6,7 +6,7 @@ from __future__ import annotations
 
 import socket
 
-from services.ports import ephemeral_range, free_port
+from services.runtime.ports import ephemeral_range, free_port
 
 
 def test_ports_are_distinct_bindable_and_outside_the_ephemeral_range() -> None:
@@ -19,7 +19,7 @@ def test_ports_are_distinct_bindable_and_outside_the_ephemeral_range() -> None:
 
 
 def test_a_port_in_use_is_not_handed_out(monkeypatch) -> None:
-    import services.ports as ports
+    import services.runtime.ports as ports
 
     low, _ = ephemeral_range()
     with socket.socket() as busy:

@@ -13,7 +13,7 @@ from service_helpers import add_request, make_game, replay_server
 
 from muzero_core.config import ConfigError, load_config
 from muzero_core.replay_buffer import ReplayBuffer, over_window, window_games
-from services.replay_store import RedisReplayStore
+from services.replay.replay_store import RedisReplayStore
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import decode_batch, encode_array
 

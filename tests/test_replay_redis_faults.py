@@ -32,10 +32,10 @@ from service_helpers import (
 )
 
 from muzero_core.config import load_config
-from services import replay as replay_module
-from services.ports import free_port
-from services.replay import fingerprint_record
-from services.runtime import connect
+from services.replay import replay_service as replay_module
+from services.replay.replay_service import fingerprint_record
+from services.runtime.grpc_runtime import connect
+from services.runtime.ports import free_port
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_array

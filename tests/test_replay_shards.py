@@ -13,11 +13,11 @@ from service_helpers import NO_SECURITY, add_request, make_game, replay_server
 
 from muzero_core.config import ConfigError
 from muzero_core.replay_buffer import importance_weights
-from services.ports import free_port
-from services.replay_shards import ShardedSampler
-from services.runtime import connect
-from services.settings import add_serve_arguments, settings_from_args
-from services.shard_assignment import replay_addresses, shard_for
+from services.runtime.grpc_runtime import connect
+from services.runtime.ports import free_port
+from services.runtime.settings import add_serve_arguments, settings_from_args
+from services.shards.replay_shards import ShardedSampler
+from services.shards.shard_assignment import replay_addresses, shard_for
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_array

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from service_helpers import add_request, make_game, replay_server
 
-from services.replay import MAX_TRAINING_STEP, STEP_SLACK
+from services.replay.replay_service import MAX_TRAINING_STEP, STEP_SLACK
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import encode_array

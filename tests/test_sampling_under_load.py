@@ -14,11 +14,11 @@ from prometheus_client import CollectorRegistry
 from service_helpers import add_request, make_game
 
 from muzero_core.config import load_config
-from services.metrics import ReplayMetrics
-from services.priority_pool import REPLAY_FIRST, SplitThreadPool, call_method
-from services.replay import ReplayServicer
-from services.replay_store import RedisReplayStore
-from services.runtime import Security, ServiceRuntime
+from services.replay.priority_pool import REPLAY_FIRST, SplitThreadPool, call_method
+from services.replay.replay_service import ReplayServicer
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.grpc_runtime import Security, ServiceRuntime
+from services.runtime.metrics import ReplayMetrics
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import decode_batch, encode_array

@@ -19,11 +19,11 @@ from muzero_cli.embedded_trainer import EmbeddedTrainer
 from muzero_core.config import load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.schedule import GREEDY, REFERENCE, EvaluationSchedule, checkpoint_due, due
-from services.context import ServiceContext
 from services.evaluator import EvaluatorService
 from services.learner import ParametersServicer
-from services.runtime import Security, ServiceRuntime
-from services.settings import add_serve_arguments, settings_from_args
+from services.runtime.context import ServiceContext
+from services.runtime.grpc_runtime import Security, ServiceRuntime
+from services.runtime.settings import add_serve_arguments, settings_from_args
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.fingerprint import make_fingerprint
 

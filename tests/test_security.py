@@ -29,8 +29,8 @@ from service_helpers import (
 
 from muzero_core.checkpoint import CheckpointError, load_latest, save_checkpoint
 from services.launcher import free_port
-from services.replay_store import RedisReplayStore
-from services.runtime import Security, ServiceRuntime, connect
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.grpc_runtime import Security, ServiceRuntime, connect
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 
@@ -237,7 +237,7 @@ def test_unauthenticated_bodies_over_many_connections_cost_a_bounded_amount_of_m
     replay process's RSS grows by at most runtime.unauthenticated_bound (one health body at a
     time, the others never read); the calls are refused, the service serves on. (Before: the
     24 bodies were all taken in, 19 MB each.)"""
-    from services.runtime import transport_limit, unauthenticated_bound
+    from services.runtime.grpc_runtime import transport_limit, unauthenticated_bound
 
     max_mb = 16
     limit = transport_limit(max_mb << 20)

@@ -14,9 +14,9 @@ import numpy as np
 from service_helpers import NO_SECURITY, add_request, make_game, replay_server, wait_for
 from test_replay_shards import OVERRIDES
 
-from services.replay_shards import ShardedSampler
-from services.runtime import connect
-from services.shard_registry import MAX_SLOTS, ShardLease, ShardMembership, ShardRegistry
+from services.runtime.grpc_runtime import connect
+from services.shards.replay_shards import ShardedSampler
+from services.shards.shard_registry import MAX_SLOTS, ShardLease, ShardMembership, ShardRegistry
 from services.wire import muzero_pb2_grpc as pb_grpc
 
 

@@ -16,9 +16,9 @@ from test_health_truth import serve
 from muzero_core.config import load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from services.learner import ParametersServicer
-from services.replay_shards import DrawnBatch, ShardedSampler
-from services.runtime import connect
-from services.shard_registry import ShardMembership, ShardRegistry, slot_prefix
+from services.runtime.grpc_runtime import connect
+from services.shards.replay_shards import DrawnBatch, ShardedSampler
+from services.shards.shard_registry import ShardMembership, ShardRegistry, slot_prefix
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.fingerprint import make_fingerprint

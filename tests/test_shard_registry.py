@@ -1,4 +1,4 @@
-"""Issue 32 item 4: replay shards by slot leases in Redis (services/shard_registry.py), with the
+"""Issue 32 item 4: replay shards by slot leases in Redis (services/shards/shard_registry.py), with the
 session's real redis-server: replicas started alike claim different slots, a restarted one takes
 its own slot back (at once under its own name, after its lease expires under a new one), a
 replica that lost its lease hears of it, and an actor's picker keeps an unacknowledged game on
@@ -12,7 +12,7 @@ import uuid
 
 import pytest
 
-from services.shard_registry import (
+from services.shards.shard_registry import (
     MembershipView,
     ShardLease,
     ShardPicker,

@@ -14,7 +14,7 @@ import pytest
 import redis
 from service_helpers import metric, start_service, wait_for
 
-from services.shard_registry import slot_prefix
+from services.shards.shard_registry import slot_prefix
 
 pytestmark = pytest.mark.slow  # six processes, ~2 minutes on two cores
 

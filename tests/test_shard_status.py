@@ -5,7 +5,7 @@ leaves named services as they are."""
 from __future__ import annotations
 
 from muzero_cli.status_command import with_shard_names
-from services.system_view import Endpoint, ServiceState
+from services.runtime.system_view import Endpoint, ServiceState
 
 
 def state(name: str, slot: float | None) -> ServiceState:

@@ -19,8 +19,8 @@ import pytest
 import redis
 from service_helpers import REPO, TINY, wait_for
 
-from services.local_redis import LocalRedis
-from services.ports import free_port
+from services.runtime.local_redis import LocalRedis
+from services.runtime.ports import free_port
 
 # long multi-process: whole `muzero up` runs, killed and restarted
 pytestmark = pytest.mark.slow
@@ -180,7 +180,7 @@ class UpProcess:
         pids = re.findall(r"learner: pid (\d+),", self.said())
         if not pids or not (self.out / "services.json").exists():
             return -1.0
-        from services.system_view import SERVICES_FILE, collect, read_endpoints
+        from services.runtime.system_view import SERVICES_FILE, collect, read_endpoints
         learner = next(e for e in read_endpoints(self.out / SERVICES_FILE) if e.kind == "learner")
         state = collect([learner], timeout=1.0)[0]
         if state.health != "SERVING":
@@ -211,7 +211,7 @@ def own_redis_client(out) -> redis.Redis:
 
 def actors_pushed(out) -> dict[str, int]:
     """Each actor's games acknowledged so far, from its /metrics (-1 where it does not answer)."""
-    from services.system_view import SERVICES_FILE, parse_metrics, read_endpoints
+    from services.runtime.system_view import SERVICES_FILE, parse_metrics, read_endpoints
     found = {}
     for e in read_endpoints(out / SERVICES_FILE):
         if e.kind == "actor":
@@ -250,7 +250,7 @@ def test_a_killed_up_takes_its_processes_with_it_and_a_restart_stores_each_game_
     too) ends within seconds; `muzero up` again on the folder at once waits for them rather than starting a
     second redis-server on the same append-only file, resumes, and ends on SIGHUP; every game
     an actor had acknowledged is stored once, each game was added once (no id handed out twice)."""
-    from services.chaos import ACTOR_SUMMARY, check_store
+    from muzero_bench.chaos import ACTOR_SUMMARY, check_store
 
     command = own_up_command(tmp_path, 100_000)
     first = UpProcess(command, tmp_path, "first")
@@ -384,12 +384,12 @@ def test_two_runs_never_share_a_prefix(redis_server, tmp_path) -> None:
     finally:
         first.stop()
     assert first.process.returncode == 0, first.said()[-3000:]
-    from services.replay_store import RedisReplayStore
+    from services.replay.replay_store import RedisReplayStore
     RedisReplayStore(redis_server.url, prefix, 500, 4, 2).clear()
 
 
 def test_unclaimed_games_on_a_shared_redis_are_not_adopted(redis_server, tmp_path) -> None:
-    from services.run_claim import RunConflict, claim_key, claim_prefixes, run_id_of
+    from services.runtime.run_claim import RunConflict, claim_key, claim_prefixes, run_id_of
 
     prefix = f"legacy-{uuid.uuid4().hex[:8]}"
     client = redis_server.client()

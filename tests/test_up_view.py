@@ -20,9 +20,9 @@ from test_up import children_alive, stop_up, up_command
 
 from muzero_cli.up_command import LiveView
 from muzero_core.config import load_config
-from services.ports import free_port
-from services.replay_store import RedisReplayStore
-from services.system_view import (
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.ports import free_port
+from services.runtime.system_view import (
     SERVICES_FILE,
     UNREACHABLE,
     Endpoint,

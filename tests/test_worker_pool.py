@@ -20,10 +20,10 @@ from service_helpers import SERVING, add_request, make_game, wait_for
 from muzero_core.config import load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from services.learner import ParametersServicer
-from services.metrics import ReplayMetrics
-from services.replay import ReplayServicer
-from services.replay_store import RedisReplayStore
-from services.runtime import Security, ServiceRuntime, connect
+from services.replay.replay_service import ReplayServicer
+from services.replay.replay_store import RedisReplayStore
+from services.runtime.grpc_runtime import Security, ServiceRuntime, connect
+from services.runtime.metrics import ReplayMetrics
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.fingerprint import make_fingerprint

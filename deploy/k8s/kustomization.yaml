@@ -21,8 +21,10 @@ images:
   - name: muzero-ssl
     newName: muzero-ssl
     newTag: latest
-# Replay shards the same way: each replica of deployment/replay holds one (see replay.yaml); for
-# two, add `- name: replay` with `count: 2` here (or kubectl scale it)
+# Replay shards the same way: each replica of deployment/replay holds one slot (see replay.yaml);
+# `count: 2` below (or `kubectl -n muzero scale deployment/replay --replicas=2`) runs two shards
 replicas:
   - name: actor
     count: 8
+  - name: replay
+    count: 1

@@ -18,8 +18,8 @@ import grpc
 from grpc_health.v1 import health, health_pb2_grpc
 from prometheus_client import CollectorRegistry, Counter, start_http_server
 
-from services.health_board import HealthBoard
-from services.wait_slots import WaitSlots
+from services.runtime.health_board import HealthBoard
+from services.runtime.wait_slots import WaitSlots
 
 log = logging.getLogger("muzero.runtime")
 

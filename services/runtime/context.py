@@ -10,10 +10,10 @@ import grpc
 
 from muzero_core.config import MuZeroConfig
 from muzero_core.networks import NetworkShape
-from services.runtime import ServiceRuntime, connect
-from services.settings import ServiceSettings
-from services.shard_assignment import replay_addresses, shard_for
-from services.weights_follower import WeightsFollower
+from services.runtime.grpc_runtime import ServiceRuntime, connect
+from services.runtime.settings import ServiceSettings
+from services.runtime.weights_follower import WeightsFollower
+from services.shards.shard_assignment import replay_addresses, shard_for
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 

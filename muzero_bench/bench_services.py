@@ -2,7 +2,7 @@
 
 It starts a redis-server of its own (append-only, fsync every second, as `muzero up` does), the
 real replay service (`muzero serve replay`) and, for the learner figures, the real learner
-service, then drives them from processes of its own (muzero_cli/load_generator.py):
+service, then drives them from processes of its own (muzero_bench/load_generator.py):
 
 - ingest: N simulated actors (1, 8, 64, 256), one connection each, push recorded CartPole games
   (one per request, as actors do) while a sampler takes batches at full speed; games and
@@ -32,7 +32,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from muzero_cli.load_generator import (
+from muzero_bench.load_generator import (
     ADD_GAMES,
     ActorLoad,
     FollowerLoad,
@@ -49,9 +49,9 @@ from muzero_core.config import MuZeroConfig, load_config
 from muzero_core.game import GameRecord
 from muzero_core.networks import NetworkShape
 from services.launcher import service_command
-from services.local_redis import LocalRedis
-from services.ports import free_port
-from services.system_view import check_health, parse_metrics
+from services.runtime.local_redis import LocalRedis
+from services.runtime.ports import free_port
+from services.runtime.system_view import check_health, parse_metrics
 from services.wire import muzero_pb2 as pb
 from services.wire.codec import encode_game
 from services.wire.fingerprint import make_fingerprint
@@ -249,7 +249,7 @@ def learner_in_process(config: MuZeroConfig, seconds: float) -> tuple[float, flo
     """(steps/s, ms per train_step) of the learner on in-process batches, as `muzero bench`."""
     import torch
 
-    from muzero_cli.bench_command import synthetic_replay
+    from muzero_bench.bench_command import synthetic_replay
     from muzero_core.learner import Learner
 
     torch.set_num_threads(1)
@@ -304,7 +304,7 @@ def weights_latency(config: MuZeroConfig, followers: int, seconds: float, per_s:
 
     from muzero_core.networks import MuZeroNetwork
     from services.learner import ParametersServicer
-    from services.runtime import Security, ServiceRuntime
+    from services.runtime.grpc_runtime import Security, ServiceRuntime
     from services.wire import muzero_pb2_grpc as pb_grpc
 
     shape = NetworkShape.from_config(config, 4, 2)

@@ -329,8 +329,8 @@ def membership_from_environment(
         return None
     import argparse
 
-    from services.runtime import connect
-    from services.settings import add_serve_arguments, settings_from_args
+    from services.runtime.grpc_runtime import connect
+    from services.runtime.settings import add_serve_arguments, settings_from_args
     from services.wire import muzero_pb2_grpc as pb_grpc
 
     parser = argparse.ArgumentParser()

@@ -17,8 +17,8 @@ from typing import Any
 import grpc
 import numpy as np
 
-from services.replay_shards import NotDrawn, ShardedSampler
-from services.shard_assignment import replay_addresses
+from services.shards.replay_shards import NotDrawn, ShardedSampler
+from services.shards.shard_assignment import replay_addresses
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import decode_batch, decode_state_dict, encode_array

@@ -28,9 +28,9 @@ from collections.abc import Callable
 import numpy as np
 
 from muzero_core.replay_buffer import Batch
-from services.batch_source import BatchSource, Event, SourceSpec
-from services.health_board import HealthBoard, essential_thread
-from services.replay_shards import DrawnBatch
+from services.batches.batch_source import BatchSource, Event, SourceSpec
+from services.runtime.health_board import HealthBoard, essential_thread
+from services.shards.replay_shards import DrawnBatch
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import BATCH_DTYPES, BATCH_FIELDS, BatchShape, batch_shapes
 

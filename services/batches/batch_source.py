@@ -30,9 +30,9 @@ from dataclasses import dataclass
 import grpc
 import numpy as np
 
-from services.game_validation import GameRejected, check_batch
-from services.replay_shards import DrawnBatch, NotDrawn, ShardedSampler, ShardRefused
-from services.runtime import Backoff, Security, connect
+from services.replay.game_validation import GameRejected, check_batch
+from services.runtime.grpc_runtime import Backoff, Security, connect
+from services.shards.replay_shards import DrawnBatch, NotDrawn, ShardedSampler, ShardRefused
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import BatchShape, WireError, encode_array

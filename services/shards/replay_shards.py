@@ -48,8 +48,8 @@ import grpc
 import numpy as np
 
 from muzero_core.replay_buffer import Batch, importance_weights
-from services.runtime import refused_for_good
-from services.shard_registry import MAX_SLOTS, ShardMembership, membership_from_environment
+from services.runtime.grpc_runtime import refused_for_good
+from services.shards.shard_registry import MAX_SLOTS, ShardMembership, membership_from_environment
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import BatchShape, WireError, decode_array, decode_batch

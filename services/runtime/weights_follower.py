@@ -12,8 +12,8 @@ import grpc
 
 from muzero_core.inference import InferenceWeights, export_weights
 from muzero_core.networks import MuZeroNetwork, NetworkShape
-from services.health_board import HealthBoard, essential_thread
-from services.runtime import Backoff, refused_for_good
+from services.runtime.grpc_runtime import Backoff, refused_for_good
+from services.runtime.health_board import HealthBoard, essential_thread
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_state_dict

@@ -19,9 +19,9 @@ from pathlib import Path
 
 import redis
 
-from services.folder_lock import FolderLock, FolderLocked
-from services.parent_death import die_with_parent
-from services.ports import free_port
+from services.runtime.folder_lock import FolderLock, FolderLocked
+from services.runtime.parent_death import die_with_parent
+from services.runtime.ports import free_port
 
 LOCK_FILE = "redis.lock"
 CONFIG_FILE = "redis.conf"  # 0600: the password

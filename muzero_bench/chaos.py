@@ -37,8 +37,8 @@ from services.launcher import (
     Launched,
     LocalStack,
 )
-from services.local_redis import LocalRedis, ping
-from services.system_view import Endpoint, check_health, parse_metrics
+from services.runtime.local_redis import LocalRedis, ping
+from services.runtime.system_view import Endpoint, check_health, parse_metrics
 
 log = logging.getLogger("muzero.chaos")
 
@@ -216,7 +216,7 @@ class StoreFigures:
 
 
 def check_store(client: redis.Redis, prefix: str) -> StoreFigures:
-    """Redis' layout (services/replay_store.py) read back whole: each game once, every index
+    """Redis' layout (services/replay/replay_store.py) read back whole: each game once, every index
     entry pointing at a whole game, no key left over from a half-done write or eviction."""
     order = [int(x) for x in client.lrange(f"{prefix}:order", 0, -1)]
     game_ids = {int(k.rsplit(b":", 1)[1]) for k in client.scan_iter(match=f"{prefix}:game:*", count=1000)}

@@ -10,8 +10,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from muzero_core.config import ConfigError, MuZeroConfig, load_config
-from services.runtime import Security
-from services.shard_assignment import replay_addresses
+from services.runtime.grpc_runtime import Security
+from services.shards.shard_assignment import replay_addresses
 
 SERVICES = ("replay", "learner", "actor", "reanalyze", "evaluator")
 DEFAULT_PORTS = {"replay": 50051, "learner": 50052, "evaluator": 50053, "actor": 50054, "reanalyze": 50055}

@@ -21,7 +21,7 @@ import numpy as np
 
 from muzero_core.game import GameRecord
 from muzero_core.targets import targets_and_priorities
-from services.game_validation import (
+from services.replay.game_validation import (
     MAX_ABS_OBSERVATION,
     MAX_ABS_VALUE,
     POLICY_SUM_TOLERANCE,

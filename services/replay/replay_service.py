@@ -25,14 +25,12 @@ from muzero_core.rate_limiter import RateLimiter
 from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer, window_games
 from muzero_core.targets import n_step_targets
-from services.batch_encoding import write_array, write_batch
-from services.game_intake import intake_game
-from services.game_intake import warm_up as warm_up_intake
-from services.game_validation import GameLimits, GameRejected, check_game, check_targets
-from services.group_commit import GroupCommit
-from services.health_board import HealthBoard
-from services.metrics import ReplayMetrics
-from services.replay_store import (
+from services.batches.batch_encoding import write_array, write_batch
+from services.replay.game_intake import intake_game
+from services.replay.game_intake import warm_up as warm_up_intake
+from services.replay.game_validation import GameLimits, GameRejected, check_game, check_targets
+from services.replay.group_commit import GroupCommit
+from services.replay.replay_store import (
     TARGETS_STALE,
     TARGETS_UPDATED,
     AddResult,
@@ -43,7 +41,9 @@ from services.replay_store import (
     StoreReadOnly,
     StoreUnavailable,
 )
-from services.wait_slots import UNLIMITED, WaitSlots
+from services.runtime.health_board import HealthBoard
+from services.runtime.metrics import ReplayMetrics
+from services.runtime.wait_slots import UNLIMITED, WaitSlots
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.codec import WireError, decode_array, encode_array
