@@ -50,6 +50,7 @@ def test_the_same_seed_repeats_exactly_resumed_or_not(tmp_path: Path, case: str)
     assert outcome(stopped) == (evals, metrics)
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_without_deterministic_a_rerun_is_not_held_to_it(tmp_path: Path) -> None:
     """The default schedule (actor beside the learner) is timing-dependent; the flag is what
     makes runs repeat, and the config records which a run used."""

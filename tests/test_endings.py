@@ -67,6 +67,7 @@ def test_targets_and_predictions_at_the_end_of_each_stored_game() -> None:
     assert crashed.value_at_end == pytest.approx(float(by_hand.mean()), rel=1e-5, abs=1e-4)
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_diagnose_writes_the_endings_of_a_trained_run(tmp_path: Path) -> None:
     run = tmp_path / "run"
     done = muzero("train", "cartpole", "--steps", "20", "--out", str(run), "--quiet",

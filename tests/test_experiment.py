@@ -298,6 +298,7 @@ def test_a_resumed_runs_repeated_step_keeps_its_last_value(tmp_path: Path) -> No
     assert read_curve(path) == {0: 9.0, 10: 13.0, 20: 12.0}
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_diagnose_a_tiny_run(grid: tuple[Path, Path, dict], tmp_path: Path) -> None:
     _, out, _ = grid
     muzero_run = run_dir(out, "default", "0.0", 0)

@@ -41,6 +41,7 @@ def store_for(redis_url: str, prefix: str) -> RedisReplayStore:
     return RedisReplayStore(redis_url, prefix, 500, 4, 2)
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_replay_killed_while_games_are_pushed_keeps_every_acknowledged_one(redis_server, tmp_path) -> None:
     prefix = f"kill-{uuid.uuid4().hex[:8]}"
     port = None
@@ -120,6 +121,7 @@ def test_replay_killed_while_games_are_pushed_keeps_every_acknowledged_one(redis
         store_for(redis_server.url, prefix).clear()
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_learner_killed_resumes_and_actors_keep_playing(redis_server, tmp_path) -> None:
     prefix = f"learner-{uuid.uuid4().hex[:8]}"
     common = ["checkpoint_interval=20", "min_replay_positions=100"]
@@ -156,6 +158,7 @@ def test_learner_killed_resumes_and_actors_keep_playing(redis_server, tmp_path) 
         store_for(redis_server.url, prefix).clear()
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_an_actor_killed_mid_game_leaves_nothing_half_written(redis_server, tmp_path) -> None:
     prefix = f"actor-{uuid.uuid4().hex[:8]}"
     replay = start_service("replay", tmp_path, redis_url=redis_server.url, redis_prefix=prefix)
@@ -185,6 +188,7 @@ def test_an_actor_killed_mid_game_leaves_nothing_half_written(redis_server, tmp_
         store.clear()
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_redis_restart_is_survived_without_a_crash_loop(tmp_path) -> None:
     redis = RedisServer(tmp_path / "redis", appendonly=True).start()
     prefix = "restart"

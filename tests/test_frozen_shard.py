@@ -12,6 +12,7 @@ import os
 import signal
 
 import numpy as np
+import pytest
 from service_helpers import (
     SERVING,
     TINY,
@@ -44,6 +45,7 @@ def away(learner) -> float:
         return 0.0
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_a_frozen_shard_is_left_out_named_and_readmitted(tmp_path, redis_server) -> None:
     fingerprint = make_fingerprint(load_config("cartpole", TINY), 4, 2)
     shards = [start_service("replay", tmp_path / f"shard{i}", redis_url=redis_server.url,

@@ -127,6 +127,7 @@ def test_a_flood_of_updates_racing_evictions_leaves_no_orphans(redis_server) -> 
 
 # finding 5 ---------------------------------------------------------------------------------------
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_a_full_redis_is_unavailable_not_serving_and_the_learner_trains_on(tmp_path) -> None:
     redis = RedisServer(tmp_path / "redis").start()
     replay = start_service("replay", tmp_path, redis_url=redis.url, redis_prefix="full")
@@ -236,6 +237,7 @@ def test_a_refusing_learner_ends_the_follower_with_the_cause(code) -> None:
         own.stop(0)
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_an_actor_with_a_wrong_token_exits_with_the_reason(tmp_path) -> None:
     learner = start_service("learner", tmp_path, env={**os.environ, "MUZERO_TOKEN": "right"})
     actor = start_service("actor", tmp_path, learner_port=learner.grpc_port,
@@ -251,6 +253,7 @@ def test_an_actor_with_a_wrong_token_exits_with_the_reason(tmp_path) -> None:
         learner.terminate()
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_a_learner_refused_by_replay_exits_instead_of_retrying(tmp_path) -> None:
     class Refusing(ScriptedReplay):
         def SampleBatch(self, request, context):

@@ -65,6 +65,7 @@ def test_config_sizes_the_observation_and_refuses_no_history() -> None:
         load_config("cartpole", ["observation_history=0"])
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_muzero_train_with_an_observation_history(tmp_path: Path) -> None:
     out = tmp_path / "run"
     done = muzero("train", "cartpole", "--steps", "30", "--seed", "1", "--out", str(out), "--quiet",

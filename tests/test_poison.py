@@ -187,6 +187,7 @@ def assert_backs_off(times: list[float], initial: float, maximum: float) -> None
     assert gaps[-1] > 2 * gaps[0], gaps
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_a_learner_given_a_poison_batch_skips_it_and_backs_off(tmp_path) -> None:
     good, poisoned = tiny_batches()
     scripted = ScriptedReplay(poisoned)

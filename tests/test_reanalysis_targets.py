@@ -93,6 +93,7 @@ def test_replay_sends_the_stored_policies_only_for_a_network_value_refresh(redis
                 kept_policies(reply, other, 9, 2)
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_muzero_train_refreshes_values_without_search(tmp_path: Path) -> None:
     out = tmp_path / "run"
     done = muzero("train", "cartpole", "--steps", "30", "--seed", "1", "--out", str(out), "--quiet",

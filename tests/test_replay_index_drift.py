@@ -10,6 +10,7 @@ import uuid
 from collections.abc import Iterator
 
 import numpy as np
+import pytest
 from service_helpers import (
     NO_SECURITY,
     TINY,
@@ -154,6 +155,7 @@ def test_an_order_entry_that_is_no_game_id_is_skipped_and_counted(redis_server) 
         r.store.clear()
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_the_service_starts_past_a_bad_order_entry_and_follows_another_writer(tmp_path, redis_server) -> None:
     """`muzero serve replay` on a prefix whose order list holds a bad entry starts (it exited 1
     at every start) and counts it; games another writer adds appear in its index by themselves

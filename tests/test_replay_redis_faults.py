@@ -229,6 +229,7 @@ def test_a_wiped_redis_is_noticed_and_the_fingerprint_claimed_again(redis_server
 
 # the service itself -------------------------------------------------------------------------------
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_the_service_says_readonly_then_wiped(tmp_path) -> None:
     """`muzero serve replay` started on a replica waits for it (it exited 1); then, its Redis
     made a replica of an empty one: health NOT_SERVING with redis_readonly (not SERVING);

@@ -72,6 +72,7 @@ def make_certificate(directory: Path) -> tuple[Path, Path]:
     return cert, key
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_a_tls_configured_set_of_services_trains_end_to_end(redis_server, tmp_path) -> None:
     cert, key = make_certificate(tmp_path)
     tls = ["--tls-cert", str(cert), "--tls-key", str(key)]
@@ -230,6 +231,7 @@ def rss_mb(pid: int) -> float:
         return next(int(line.split()[1]) for line in f if line.startswith("VmRSS:")) / 1024
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_unauthenticated_bodies_over_many_connections_cost_a_bounded_amount_of_memory(
         redis_server, tmp_path) -> None:
     """Six connections of unauthenticated bodies just under the transport limit (AddGames, four

@@ -10,6 +10,7 @@ import os
 import uuid
 
 import numpy as np
+import pytest
 from service_helpers import NO_SECURITY, TINY, add_request, make_game, metric, start_service, wait_for
 from test_health_truth import serve
 
@@ -49,6 +50,7 @@ def drawn_from(sampler: ShardedSampler) -> set[int]:
     return found[0]
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_replicas_started_alike_shard_and_a_killed_one_comes_back_with_its_games(
         tmp_path, redis_server) -> None:
     prefix = f"procs-{os.getpid()}-{uuid.uuid4().hex[:6]}"
@@ -105,6 +107,7 @@ def test_replicas_started_alike_shard_and_a_killed_one_comes_back_with_its_games
             replica.stop(30)
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_reanalysis_follows_the_registry_to_every_shard(tmp_path, redis_server) -> None:
     """A reanalyser given one replay address and the Redis URL in its environment (as compose,
     Swarm and k8s start it) refreshes games of both replicas, each written back to its own."""

@@ -138,6 +138,7 @@ def test_replay_leaves_the_bootstrap_to_the_learner_and_refuses_a_peer_that_disa
         assert "bootstrap_from_target_network: here True, peer False" in refused.value.details()
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_muzero_train_with_a_target_network(tmp_path: Path) -> None:
     out = tmp_path / "run"
     torch.manual_seed(0)

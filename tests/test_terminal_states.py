@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import gymnasium as gym
 import numpy as np
+import pytest
 import torch
 from reference_maths import dynamics_step
 
@@ -41,6 +42,7 @@ def random_games(count: int, seed: int) -> list[GameRecord]:
     return games
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_the_model_learns_that_nothing_follows_a_termination() -> None:
     torch.set_num_threads(1)
     config = load_config("cartpole", ["unroll_steps=5", "td_steps=10", "batch_size=64"])

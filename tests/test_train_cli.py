@@ -16,12 +16,15 @@ import torch
 import yaml
 from cli_helpers import muzero, rows
 
+from muzero_cli.main import main
+
 TINY = ["--set", "num_simulations=8", "--set", "batch_size=16", "--set", "num_envs=4",
         "--set", "min_replay_positions=64", "--set", "eval_interval=10", "--set", "eval_episodes=2",
         "--set", "checkpoint_interval=10", "--set", "unroll_steps=3", "--set", "td_steps=5",
         "--set", "max_episode_steps=60"]
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_short_run_writes_every_file_and_resumes(tmp_path: Path) -> None:
     out = tmp_path / "run"
     done = muzero("train", "cartpole", "--steps", "20", "--seed", "3", "--out", str(out), "--quiet",
@@ -60,6 +63,7 @@ def test_short_run_writes_every_file_and_resumes(tmp_path: Path) -> None:
     assert (out / "eval.csv").read_text() == before
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_pretraining_steps_are_not_on_the_reward_axis(tmp_path: Path) -> None:
     out = tmp_path / "pre"
     done = muzero("train", "cartpole", "--steps", "10", "--out", str(out), "--quiet",
@@ -87,11 +91,12 @@ def test_pretraining_steps_are_not_on_the_reward_axis(tmp_path: Path) -> None:
                  marks=pytest.mark.skipif(torch.cuda.is_available(), reason="CUDA is here")),
     ("device=cuda:x", "config key 'device'"),
 ])
-def test_bad_config_fails_naming_the_key(tmp_path: Path, override: str, message: str) -> None:
-    done = muzero("train", "cartpole", "--out", str(tmp_path / "x"), "--set", override)
-    assert done.returncode == 2
-    assert message in done.stderr
-    assert "Traceback" not in done.stderr
+def test_bad_config_fails_naming_the_key(tmp_path: Path, capsys, override: str, message: str) -> None:
+    # in this process (main() is what the console script runs; an escaping exception fails the
+    # test): a second each instead of a torch import each. The process path: the test below
+    status = main(["train", "cartpole", "--out", str(tmp_path / "x"), "--set", override])
+    assert status == 2
+    assert message in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
 
 
@@ -100,6 +105,7 @@ def test_config_file_with_unknown_key(tmp_path: Path) -> None:
     path.write_text("env_id: CartPole-v1\nconsistency_weigth: 1\n")
     done = muzero("train", str(path), "--out", str(tmp_path / "y"))
     assert done.returncode == 2 and "consistency_weigth" in done.stderr
+    assert "Traceback" not in done.stderr and not (tmp_path / "y").exists()
 
 
 def test_help_explains_the_variants() -> None:
@@ -109,6 +115,7 @@ def test_help_explains_the_variants() -> None:
     assert "reconstruction_weight" in top.stdout and "pretrain_steps" in top.stdout
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_bench_prints_the_throughputs() -> None:
     done = muzero("bench", "--quick", timeout=600)
     assert done.returncode == 0, done.stderr
@@ -135,6 +142,7 @@ def test_a_checkpoint_that_cannot_be_written_does_not_stop_training(tmp_path: Pa
     assert "could not write the checkpoint of step 0" in caplog.text
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_ctrl_c_and_sigterm_checkpoint_and_exit_without_a_traceback(tmp_path: Path, sig: int) -> None:
     out = tmp_path / "stopped"
@@ -167,6 +175,7 @@ def test_ctrl_c_and_sigterm_checkpoint_and_exit_without_a_traceback(tmp_path: Pa
     assert resumed.returncode == 0 and f"resumed at step {stopped_at}" in resumed.stderr, resumed.stderr
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_a_resumed_rate_limited_run_keeps_playing(tmp_path: Path) -> None:
     """The rate limiter's counts come back with the checkpoint: a resumed run with a ratio of
     training steps to env steps goes on playing as the run before the stop did, instead of

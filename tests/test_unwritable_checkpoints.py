@@ -36,6 +36,7 @@ def scraped(service, name: str, **labels: str) -> float:
         return 0.0
 
 
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
 def test_a_learner_that_cannot_write_checkpoints_publishes_growing_versions(tmp_path) -> None:
     good, _ = tiny_batches()
     replay = serve(ScriptedReplay(good), pb_grpc.add_ReplayServicer_to_server)
