@@ -107,8 +107,7 @@ class EmbeddedTrainer:
             csv_rows.write_rows(self.out / REFERENCE_EVAL_CSV, ["training_step", "reward"])
         self.shared = _Shared(self.learner.export(), self.learner.training_step,
                               env_steps=self.start_env_steps)
-        self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
-                                   config.rate_limit_slack, **self.start_limiter)
+        self.limiter = RateLimiter.from_config(config, **self.start_limiter)
         # played and reanalysed positions, counted over the whole run (checkpointed with it)
         self.budget = ReanalysisBudget.from_config(config)
         self.budget.played, self.budget.reanalysed = self.start_budget
@@ -185,7 +184,7 @@ class EmbeddedTrainer:
             with self.lock:
                 for game in games:
                     self.replay.add_game(game)
-                    self.limiter.inserted += game.length
+                    self.limiter.count_insert(game.length)
                     self.budget.played += game.length
         if not self.budget.allows():
             return
@@ -276,7 +275,7 @@ class EmbeddedTrainer:
             held = self.limiter.sample_block_reason(self.replay.num_positions)
             batch = self.replay.sample_batch(c.batch_size, self.sample_rng) if held is None else None
             if batch is not None:
-                self.limiter.sampled += 1
+                self.limiter.count_sample()
         if batch is None:
             return False
         target_age = self.learner.target_age(batch)

@@ -17,6 +17,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+from muzero_core.config import MuZeroConfig
+
 
 @dataclass
 class RateLimiter:
@@ -25,6 +27,20 @@ class RateLimiter:
     slack: float = 100.0  # how many training steps either side may run ahead
     inserted: int = 0  # positions inserted
     sampled: float = 0  # batches sampled (a shard counts its share of a batch)
+
+    @classmethod
+    def from_config(cls, config: MuZeroConfig, inserted: int = 0, sampled: float = 0.0) -> RateLimiter:
+        """The limiter of a run: the embedded trainer's and the replay service's are this one."""
+        return cls(config.min_replay_positions, config.train_steps_per_env_step,
+                   config.rate_limit_slack, inserted=inserted, sampled=sampled)
+
+    def count_insert(self, positions: int) -> None:
+        """A game of `positions` positions was stored."""
+        self.inserted += positions
+
+    def count_sample(self, share: float = 1.0) -> None:
+        """A batch was sampled (`share`: the part of a config-sized batch that one shard served)."""
+        self.sampled += share
 
     def sample_block_reason(self, stored_positions: int) -> str | None:
         """Why a batch may not be sampled now, or None."""

@@ -1,7 +1,8 @@
 """One schedule for both modes (muzero_core/schedule.py): when to evaluate and to checkpoint.
 The rule on its own; `muzero train` (every step seen) evaluating and checkpointing exactly where
 it says; and the evaluator service, following a real learner's weights over gRPC, taking the
-same decisions for the same sequence of published steps."""
+same decisions for the same sequence of published steps. The rate limit (rate_limiter.py): the
+replay service and the trainer's limiter hold back the same side on the same script."""
 
 from __future__ import annotations
 
@@ -10,9 +11,11 @@ import csv
 import threading
 from pathlib import Path
 
+import grpc
+import numpy as np
 import pytest
 import torch
-from service_helpers import TINY, wait_for
+from service_helpers import TINY, add_request, make_game, replay_server, wait_for
 from test_health_truth import serve
 
 from muzero_cli.embedded_trainer import EmbeddedTrainer
@@ -24,6 +27,7 @@ from services.learner import ParametersServicer
 from services.runtime.context import ServiceContext
 from services.runtime.grpc_runtime import Security, ServiceRuntime
 from services.runtime.settings import add_serve_arguments, settings_from_args
+from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
 from services.wire.fingerprint import make_fingerprint
 
@@ -119,3 +123,48 @@ def test_the_evaluator_service_takes_the_same_decisions(tmp_path: Path, publishe
         runner.join(10)
         runtime.stop(0)
         learner.stop(0)
+
+
+def test_the_replay_service_and_the_trainer_hold_back_the_same_side(tmp_path: Path, redis_server) -> None:
+    """The rate limit: one script of inserts and sample attempts, played against the replay
+    service over gRPC (real Redis) and against the limiter `muzero train` builds; each step's
+    decision (stored or held back, sampled or held back) is the same in both modes."""
+    overrides = [*TINY[:-1], "training_steps=100", "min_replay_positions=10",
+                 "train_steps_per_env_step=0.1", "rate_limit_slack=5", "batch_size=4"]
+    script = [("insert", 100), *[("sample", 0)] * 16, ("insert", 100), ("sample", 0), ("insert", 50),
+              ("insert", 50), ("insert", 50), *[("sample", 0)] * 5, ("insert", 50), ("sample", 0)]
+    rng = np.random.default_rng(5)
+
+    served: list[tuple[str, bool]] = []
+    with replay_server(redis_server.url, overrides, insert_wait_s=0.05) as r:
+        for i, (what, length) in enumerate(script):
+            if what == "insert":
+                try:
+                    r.stub.AddGames(add_request(r.fingerprint, [(f"g{i}", make_game(length, 0.0, rng))]),
+                                    timeout=30)
+                    served.append((what, True))
+                except grpc.RpcError as exc:
+                    assert exc.code() == grpc.StatusCode.RESOURCE_EXHAUSTED, exc
+                    served.append((what, False))
+            else:
+                reply = r.stub.SampleBatch(pb.SampleBatchRequest(fingerprint=r.fingerprint, batch_size=4,
+                                                                 max_wait_s=0), timeout=30)
+                served.append((what, reply.ready))
+
+    limiter = EmbeddedTrainer(load_config("cartpole", overrides), tmp_path, show_progress=False).limiter
+    embedded: list[tuple[str, bool]] = []
+    stored = 0
+    for what, length in script:
+        if what == "insert":
+            allowed = limiter.insert_block_reason(stored) is None
+            if allowed:
+                limiter.count_insert(length)
+                stored += length
+        else:
+            allowed = limiter.sample_block_reason(stored) is None
+            if allowed:
+                limiter.count_sample()
+        embedded.append((what, allowed))
+
+    assert served == embedded
+    assert ("sample", False) in served and ("insert", False) in served  # both sides were held back

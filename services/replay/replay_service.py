@@ -117,8 +117,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.insert_wait_s = insert_wait_s
         self.buffer = self._empty_index()
         self.needs_rebuild = False  # set when a write's outcome in Redis is unknown
-        self.limiter = RateLimiter(config.min_replay_positions, config.train_steps_per_env_step,
-                                   config.rate_limit_slack)
+        self.limiter = RateLimiter.from_config(config)
         self.lock = threading.Lock()  # the index
         # sampling first (issue 32): at most this many AddGames decode and check games at once;
         # the rest wait off the GIL, so that a SampleBatch competes with a few threads for it,
@@ -416,7 +415,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                 except ValueError as exc:  # checked above, so a bug: Redis decides at the next use
                     log.exception("game %d stored but not indexed: %s", result.game_id, exc)
                     self.needs_rebuild = True
-                self.limiter.inserted += game.length
+                self.limiter.count_insert(game.length)
                 self.reanalysis.played += game.length
                 self.metrics.positions_added.inc(game.length)
                 stored += 1
@@ -464,7 +463,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             total, positions = self.buffer.priority_total(), self.buffer.num_positions
             # a learner sampling across shards asks each for its share of a batch: the rate
             # limiter counts batches of the config's size
-            self.limiter.sampled += size / self.config.batch_size
+            self.limiter.count_sample(size / self.config.batch_size)
             self.batches_served += 1  # a learner step each, at most (see STEP_SLACK)
             self.metrics.batch_build.observe(time.perf_counter() - started)
             self.metrics.batches.inc()
