@@ -1,8 +1,9 @@
 """The field's "solved" check of a grid's runs, one row per run: `solved.csv` with
 `variant,seed,episodes,mean_return,landed,crashed,timed_out,solved`, from the JSON that
 `lunarlander_outcomes.py RUN --episodes 100 --seed 900000 > RUN/solved_check.json` printed for
-each run (the fair protocol, docs/results/lunarlander-fair/preregistration.md). A run is solved
-when the mean return of those episodes, as the check printed it (one decimal), is at least 200. Runs without the check are left out and
+each run (the fair protocol, docs/results/lunarlander-fair/preregistration.md). A run is
+solved when the mean return of those episodes, as the check printed it (one decimal), is at
+least 200. Runs without the check are left out and
 named on stderr.
 
     .venv/bin/python -m muzero_research.scripts.solved_table GRID_OUT [--out GRID_OUT/solved.csv]
