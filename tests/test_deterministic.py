@@ -33,7 +33,8 @@ def train(*args: str) -> None:
     assert done.returncode == 0, done.stderr
 
 
-@pytest.mark.parametrize("case", ["cartpole", pytest.param("lunarlander", marks=pytest.mark.slow)])
+@pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
+@pytest.mark.parametrize("case", ["cartpole", "lunarlander"])
 def test_the_same_seed_repeats_exactly_resumed_or_not(tmp_path: Path, case: str) -> None:
     preset, *settings = CASES[case]
     first, second, stopped = tmp_path / "first", tmp_path / "second", tmp_path / "stopped"
