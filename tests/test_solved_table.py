@@ -40,6 +40,19 @@ def test_one_row_per_checked_run_and_the_unchecked_named(tmp_path: Path) -> None
     assert [(r["variant"], r["seed"], r["mean_return"], r["landed"], r["solved"]) for r in table] == [
         ("muzero", "1", "200.0", "80", "1"), ("lg-lc", "1", "199.96", "70", "0")]
     assert "not checked yet" in done.stderr and "seed2" in done.stderr
+    # the checks archived with the runs' bulk (runs.tar.xz): the same table
+    for folder in (tmp_path / "runs").glob("*/*/*/seed*"):
+        (folder / "config.yaml").write_text("seed: 1\n")  # what makes a folder a run to archive
+    archived = subprocess.run([sys.executable, "-m", "muzero_research.experiments.archive", str(tmp_path)],
+                              capture_output=True, text=True, cwd=REPO, timeout=60)
+    assert archived.returncode == 0, archived.stderr
+    assert not list(tmp_path.glob("runs/*/*/*/seed*/solved_check.json"))
+    (tmp_path / "solved.csv").unlink()
+    again = subprocess.run([sys.executable, "-m", "muzero_research.scripts.solved_table", str(tmp_path)],
+                           capture_output=True, text=True, cwd=REPO, timeout=60)
+    assert again.returncode == 0, again.stderr
+    with open(tmp_path / "solved.csv") as f:
+        assert list(csv.DictReader(f)) == table
 
 
 def test_a_folder_without_a_plan_is_refused(tmp_path: Path) -> None:

@@ -5,11 +5,11 @@
 
 A GRID is a folder of `muzero experiment --out` (its run folders under GRID/runs/) or a folder
 whose subfolders are run folders (screens of `muzero train`). Each run folder (one holding
-config.yaml) keeps KEEP (config.yaml, eval.csv, eval_reference.csv, the fair protocol's
-solved_check.json) and its *.md; every other file under it, and the seed<S>.yaml beside it,
-goes into GRID/runs.tar.xz under its path relative to GRID, then is deleted. An existing archive
-is extended (its members kept; a file archived again replaces its member). Readers find the
-members through muzero_research/experiments/run_files.py.
+config.yaml) keeps KEEP (config.yaml, eval.csv, eval_reference.csv) and its *.md; every other
+file under it, and the seed<S>.yaml beside it, goes into GRID/runs.tar.xz under its path
+relative to GRID, then is deleted. An existing archive is extended (its members kept; a file
+archived again replaces its member). Readers find the members through
+muzero_research/experiments/run_files.py.
 
 --seed-copies: in a results layout, each lr<w>/seed<S>.csv whose curve equals that of the run
 variant.yaml names for seed S (eval.csv, or eval_reference.csv for the reference protocol) is
@@ -30,7 +30,7 @@ import yaml
 from muzero_research.experiments import run_files
 from muzero_research.experiments.layout import META_FILE, SEED_FILE, read_curve, run_curve_path, variant_runs
 
-KEEP = ("config.yaml", "eval.csv", "eval_reference.csv", "solved_check.json")
+KEEP = ("config.yaml", "eval.csv", "eval_reference.csv")
 SEED_CONFIG = re.compile(r"seed\d+\.yaml$")
 
 

@@ -9,7 +9,8 @@ named on stderr.
     .venv/bin/python -m muzero_research.scripts.solved_table GRID_OUT [--out GRID_OUT/solved.csv]
 
 GRID_OUT is a `muzero experiment --out` folder: its experiment.yaml names each run's variant,
-seed and folder.
+seed and folder. A run's check is read from its folder or, once archived, from the grid's
+runs.tar.xz (muzero_research/experiments/run_files.py).
 """
 
 from __future__ import annotations
@@ -21,6 +22,8 @@ import sys
 from pathlib import Path
 
 import yaml
+
+from muzero_research.experiments import run_files
 
 SOLVED_AT = 200.0
 CHECK_FILE = "solved_check.json"
@@ -43,10 +46,10 @@ def rows(grid_out: Path) -> tuple[list[dict[str, object]], list[str]]:
     for run in plan["runs"]:
         folder = run_folder(grid_out, run["run_dir"])
         check = folder / CHECK_FILE
-        if not check.is_file():
+        if not run_files.exists(check):  # in the folder, or in the grid's runs.tar.xz
             missing.append(str(folder))
             continue
-        found = json.loads(check.read_text())
+        found = json.loads(run_files.read_text(check))
         table.append({"variant": run["variant"], "seed": run["seed"], "episodes": found["episodes"],
                       "mean_return": round(float(found["mean_return"]), 2),
                       "landed": found["landed"]["count"], "crashed": found["crashed"]["count"],
