@@ -20,6 +20,7 @@ import uuid
 import zlib
 
 import grpc
+import redis
 
 from muzero_core.game import GameRecord
 from muzero_core.self_play import SelfPlay
@@ -59,6 +60,7 @@ class ActorService:
         if client_registry(replay_addresses(ctx.settings.replay_address)):
             settings = ctx.settings
             registry = ShardRegistry(settings.redis_url, settings.redis_prefix)
+            self.registry = registry
             membership = ShardMembership(registry).start()
             self.picker = ShardPicker(
                 membership, settings.actor_id, actor_ticket(registry, settings.actor_id),
@@ -71,6 +73,19 @@ class ActorService:
         self.board = ctx.runtime.board
         self.pushed = 0  # acknowledged by replay
         self.unacknowledged = 0  # finished, given up on at shutdown
+
+    def _landed(self, slot: int, game_key: str) -> bool:
+        """Whether a game whose shard went away unanswered had landed there (in Redis): if so it
+        is not sent to another shard, where it would be stored a second time."""
+        try:
+            landed = self.registry.holds_game(slot, game_key)
+        except redis.RedisError as exc:
+            log.warning("cannot ask Redis whether game %s landed in shard %d (%s): sending it to "
+                        "the next shard (it may be stored in both)", game_key, slot, exc)
+            return False
+        if landed:
+            log.info("game %s had landed in shard %d before it went away: not sent again", game_key, slot)
+        return landed
 
     def _push(self) -> None:
         """Sends finished games one request at a time, retrying until replay acknowledges."""
@@ -94,6 +109,11 @@ class ActorService:
                                 waited = True
                             time.sleep(0.5)
                             continue
+                        if self.picker.left is not None and self._landed(self.picker.left, game.game_key):
+                            self.metrics.pushed.inc()  # stored there before its replica went away
+                            self.pushed += 1
+                            backoff.reset()
+                            break
                         self.replay, sent = stub, True
                     # while draining at shutdown, no call outlives the drain (a replay that is
                     # gone would otherwise hold it for the whole wait_for_ready timeout)

@@ -2,8 +2,9 @@
 else set, runs two replay shards. Each replica holds a slot in Redis (0 and 1: games under
 `muzero` and `muzero-shard1`), both get games and serve batches, Prometheus scrapes both and
 `muzero status --prometheus` lists both; the learner trains. One shard is SIGKILLed mid-run:
-training goes on from the other; brought back (`up -d`, the same container), it holds its slot
-again, with its games, and gets games and serves batches again. Every game an actor had
+training goes on from the other; kept down past GONE_AFTER_S, its actors move to the other
+shard (a game in flight sent on only if it had not landed); brought back (the same container),
+it holds its slot again, with its games, and gets games and serves batches again. Every game an actor had
 acknowledged is stored, and no game key is stored in both shards.
 
 In the container tier of tests/test_containers.py (its fixtures: `muzero images`, the engine)."""
@@ -43,6 +44,8 @@ from test_containers import (  # noqa: F401 (engine, image_variables: fixtures)
     stack_env,
     wait_for_training,
 )
+
+from services.shards.shard_registry import GONE_AFTER_S
 
 pytestmark = pytest.mark.slow
 
@@ -86,6 +89,15 @@ def shard_problem(project: ComposeProject, redis: str, slots) -> str:
                  if "replay shard" in line or "replay unavailable" in line or "Error" in line]
         lines.append(f"actor {actor[:12]}: " + " | ".join(picks[-4:]))
     return "\n".join(lines)
+
+
+def moved_actors(project: ComposeProject) -> int:
+    """How many actors logged leaving shard 1 for good (shard_registry.ShardPicker)."""
+    moved = 0
+    for actor in project.containers("actor"):
+        log = docker("logs", actor, check=False)
+        moved += "shard 1 is gone" in log.stdout + log.stderr
+    return moved
 
 
 def replays_scraped(port: int, ips: set[str]) -> bool:
@@ -137,6 +149,7 @@ def test_two_replay_shards_by_scale_train_and_survive_a_killed_shard(image_varia
         victim = by_slot[1]
         games_before = stored(redis, 1)
         docker("kill", "--signal", "KILL", victim)
+        killed = time.monotonic()
         (learner,) = project.containers("learner")
         wait_until(lambda: learner_problem(learner, "replay_shard_away") == 1, 120,
                    "the learner naming shard 1 away")
@@ -146,6 +159,10 @@ def test_two_replay_shards_by_scale_train_and_survive_a_killed_shard(image_varia
         step = training_step()
         wait_until(lambda: training_step() > step + 20, 240, "training going on while shard 1 is down")
         measured(timings, "trained on without shard 1", started)
+        # away past GONE_AFTER_S: its actors move to shard 0, each asking Redis whether its game
+        # in flight had landed in shard 1 before sending it on (else it would be stored twice)
+        time.sleep(max(0.0, killed + GONE_AFTER_S + 5 - time.monotonic()))
+        wait_until(lambda: moved_actors(project) > 0, 60, "an actor of shard 1 moving to shard 0")
 
         # back (the same container, whatever address it gets): its slot, its games, serving again.
         # `docker start`, not `up`: compose's `up` refuses while the learner, which names the shard
@@ -165,7 +182,19 @@ def test_two_replay_shards_by_scale_train_and_survive_a_killed_shard(image_varia
         keys = {slot: game_keys(redis, slot) for slot in by_slot}
         print(f"containers: shards: {acknowledged:.0f} games acknowledged, stored "
               f"{ {s: len(k) for s, k in keys.items()} }; timings {json.dumps(timings)}", flush=True)
-        assert not keys[0] & keys[1], "a game stored in both shards"
+        both = keys[0] & keys[1]
+        if both:
+            sample = sorted(both)[:5]
+            detail = []
+            for key in sample:
+                for slot in by_slot:
+                    gid = redis_cli(redis, "HGET", f"{PREFIXES[slot]}:keys", key).strip()
+                    fields = redis_cli(redis, "HMGET", f"{PREFIXES[slot]}:game:{gid}", "actor_id",
+                                       "training_step", "weights_version", "length").split()
+                    detail.append(f"{key} slot {slot} id {gid}: {fields}")
+            print("DUPLICATES", len(both), "\n".join(detail), flush=True)
+            print(shard_problem(project, redis, by_slot), flush=True)
+        assert not both, f"{len(both)} games stored in both shards"
         assert len(keys[0]) + len(keys[1]) >= acknowledged > 0
     finally:
         down = project.run("down", "-v", "--remove-orphans", "--timeout", "20", check=False, timeout=300)

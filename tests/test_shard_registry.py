@@ -129,8 +129,18 @@ def test_an_actor_keeps_its_game_on_its_slot_and_follows_it() -> None:
     assert picker.pick(in_flight=True) == "stub->new:2"
     membership.set({other: addresses[other]}, {0, 1})
     picker.pick(in_flight=True)
+    assert picker.left is None
     time.sleep(0.6)  # away past gone_after_s: gone, the actor moves
     assert picker.pick(in_flight=True) == f"stub->{addresses[other]}"
+    assert picker.left == own  # the game in flight left `own`: the actor asks Redis first
+    assert picker.pick(in_flight=True) == f"stub->{addresses[other]}" and picker.left is None
+
+
+def test_redis_tells_whether_a_game_landed_in_a_slot_whose_replica_is_away(redis_server, prefix) -> None:
+    shards = registry(redis_server, prefix)
+    shards.client.hset(f"{slot_prefix(prefix, 1)}:keys", "landed-key", 7)
+    assert shards.holds_game(1, "landed-key")
+    assert not shards.holds_game(1, "other-key") and not shards.holds_game(0, "landed-key")
 
 
 def test_actors_started_together_split_evenly_over_the_slots(redis_server, prefix) -> None:

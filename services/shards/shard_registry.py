@@ -124,6 +124,11 @@ class ShardRegistry:
                                    bool(record.get("serving", True)))
         return out
 
+    def holds_game(self, slot: int, game_key: str) -> bool:
+        """Whether slot `slot`'s games in Redis include `game_key` (read from Redis itself, so it
+        answers while the slot's replica is away; raises redis.RedisError while Redis is)."""
+        return bool(self.client.hexists(f"{slot_prefix(self.prefix, slot)}:keys", game_key))
+
     def take(self, slot: int, holder: str, address: str, serving: bool = True) -> bool:
         """The lease of `slot` for `holder` (free, or already its own): taken or renewed."""
         if not 0 <= slot < MAX_SLOTS:
@@ -384,9 +389,13 @@ class ShardPicker:
         self.address: str | None = None
         self.stub: object | None = None
         self.away_since: float | None = None
+        self.left: int | None = None  # the gone slot the game in flight has just left
 
     def pick(self, in_flight: bool) -> object | None:
-        """The stub to push to now (None: no slot is live yet); `in_flight`: for a retry."""
+        """The stub to push to now (None: no slot is live yet); `in_flight`: for a retry. When a
+        retry leaves its gone slot, `left` names that slot: the game may have landed there
+        unacknowledged, which the caller asks Redis before sending it elsewhere."""
+        self.left = None
         live = self.membership.view.live
         now = time.monotonic()
         if self.slot is not None:
@@ -404,6 +413,8 @@ class ShardPicker:
                 return None
             slot = ticket_slot(self.ticket, list(candidates))
         if slot != self.slot:
+            if in_flight and self.slot is not None:
+                self.left = self.slot
             if self.slot is not None:
                 why = f"shard {self.slot} is gone" if gone else f"shard {slot} joined"
                 log.warning("actor %s: %s: games to replay shard %d from now on", self.identity, why, slot)
