@@ -105,14 +105,18 @@ def project_leftovers(label: str) -> dict[str, list[str]]:
     return found
 
 
-def actors_scraped(port: int, actor_ips: set[str]) -> bool:
-    """Prometheus scrapes exactly the actor containers, each one `up`."""
+def job_scraped(port: int, job: str, ips: set[str]) -> bool:
+    """Prometheus scrapes exactly the containers at `ips` for `job`, each one `up`."""
     try:
-        result = prometheus_query(port, 'up{job="actor"}')
+        result = prometheus_query(port, f'up{{job="{job}"}}')
     except OSError:
         return False
     up = {r["metric"]["instance"].rsplit(":", 1)[0] for r in result if r["value"][1] == "1"}
-    return up == actor_ips
+    return up == ips
+
+
+def actors_scraped(port: int, actor_ips: set[str]) -> bool:
+    return job_scraped(port, "actor", actor_ips)
 
 
 def learner_log_since(container: str, since: str) -> str:

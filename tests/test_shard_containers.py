@@ -38,6 +38,7 @@ from test_containers import (  # noqa: F401 (engine, image_variables: fixtures)
     engine,
     free_port,
     image_variables,
+    job_scraped,
     measured,
     not_healthy,
     project_leftovers,
@@ -80,12 +81,20 @@ def learner_problem(learner: str, reason: str) -> float:
     return metric_in_container(learner, 9102, f'muzero_health_problem{{reason="{reason}"}}')
 
 
+def actor_logs(project: ComposeProject, tail: str = "all") -> dict[str, str]:
+    """Each actor container's log, stdout and stderr together."""
+    logs = {}
+    for actor in project.containers("actor"):
+        done = docker("logs", "--tail", tail, actor, check=False)
+        logs[actor] = done.stdout + done.stderr
+    return logs
+
+
 def shard_problem(project: ComposeProject, redis: str, slots) -> str:
     """What each shard stores and where each actor sends its games (its log's last pick)."""
     lines = [f"stored: { {s: stored(redis, s) for s in slots} }"]
-    for actor in project.containers("actor"):
-        log = docker("logs", "--tail", "400", actor, check=False)
-        picks = [line for line in (log.stdout + log.stderr).splitlines()
+    for actor, log in actor_logs(project, tail="400").items():
+        picks = [line for line in log.splitlines()
                  if "replay shard" in line or "replay unavailable" in line or "Error" in line]
         lines.append(f"actor {actor[:12]}: " + " | ".join(picks[-4:]))
     return "\n".join(lines)
@@ -93,19 +102,7 @@ def shard_problem(project: ComposeProject, redis: str, slots) -> str:
 
 def moved_actors(project: ComposeProject) -> int:
     """How many actors logged leaving shard 1 for good (shard_registry.ShardPicker)."""
-    moved = 0
-    for actor in project.containers("actor"):
-        log = docker("logs", actor, check=False)
-        moved += "shard 1 is gone" in log.stdout + log.stderr
-    return moved
-
-
-def replays_scraped(port: int, ips: set[str]) -> bool:
-    try:
-        result = prometheus_query(port, 'up{job="replay"}')
-    except OSError:
-        return False
-    return {r["metric"]["instance"].rsplit(":", 1)[0] for r in result if r["value"][1] == "1"} == ips
+    return sum("shard 1 is gone" in log for log in actor_logs(project).values())
 
 
 def test_two_replay_shards_by_scale_train_and_survive_a_killed_shard(image_variables) -> None:  # noqa: F811
@@ -136,7 +133,7 @@ def test_two_replay_shards_by_scale_train_and_survive_a_killed_shard(image_varia
         wait_until(lambda: all(sampled(r) > 0 for r in replays), 240, "batches from both shards")
         replay_ips = set().union(*(container_ip(s, network) for s in inspect(replays)))
         assert len(replay_ips) == SHARDS
-        wait_until(lambda: replays_scraped(prometheus_port, replay_ips), 120,
+        wait_until(lambda: job_scraped(prometheus_port, "replay", replay_ips), 120,
                    "Prometheus scraping both replay shards",
                    problem=lambda: json.dumps(prometheus_query(prometheus_port, 'up{job="replay"}')))
         status = subprocess.run([str(BIN / "muzero"), "status", "--prometheus",
