@@ -190,14 +190,14 @@ def fill(address: str, fingerprint: bytes, games: list[bytes], count: int, timeo
     stored, deadline = 0, time.monotonic() + timeout
     while stored < count and time.monotonic() < deadline:
         head, rest = parts[stored % len(parts)]
-        stored += call(add_games_request(head, rest, uuid.uuid4().hex.encode()), timeout=30,
+        stored += call(add_games_request(head, [rest], [uuid.uuid4().hex.encode()]), timeout=30,
                        wait_for_ready=True).stored
     channel.close()
 
 
 def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: list[bytes],
            positions_per_game: float, actors: int, seconds: float, batch_size: int,
-           sampler: bool = True) -> dict:
+           sampler: bool = True, games_per_call: int = 1) -> dict:
     """One row: `actors` simulated actors pushing as fast as acknowledged, beside a learner-like
     sampler (sampler=False: ingest alone, what one replay takes with nobody sampling)."""
     processes = 1 if actors == 1 else 2  # the machine's cores; more only add contention
@@ -205,7 +205,8 @@ def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: li
     address = ",".join(r.address for r in replays)  # actors dealt out over the shards in turn
     gate = new_gate()
     jobs: list[tuple[Callable, object]] = [
-        (run_actors, ActorLoad(address, fingerprint, games, n, 0.0, gate, seconds, sum(split[:k])))
+        (run_actors, ActorLoad(address, fingerprint, games, n, 0.0, gate, seconds, sum(split[:k]),
+                               games_per_call))
         for k, n in enumerate(split)]
     if sampler:
         jobs.append((run_sampler, SamplerLoad(address, fingerprint, batch_size, gate, seconds)))
@@ -228,6 +229,7 @@ def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: li
     acked = sum(r["acked_games"] for r in actor_results)
     return {
         "actors": actors,
+        "games_per_call": games_per_call,
         "games_per_s": round(acked / seconds, 1),
         "positions_per_s": round(sum(r["acked_positions"] for r in actor_results) / seconds),
         "duplicates": sum(r["duplicates"] for r in actor_results),
@@ -355,7 +357,8 @@ def redis_bytes(client, before: int, games: int, positions: int) -> dict:
 
 
 def run_services_bench(quick: bool = False, actor_counts: tuple[int, ...] = ACTOR_COUNTS,
-                       seconds: float | None = None, replay_shards: int = 1) -> dict[str, object]:
+                       seconds: float | None = None, replay_shards: int = 1,
+                       games_per_call: int = 1) -> dict[str, object]:
     seconds = seconds or (1.5 if quick else 8.0)
     config = load_config("cartpole", OVERRIDES)
     fingerprint = make_fingerprint(config, 4, 2).SerializeToString()
@@ -391,10 +394,12 @@ def run_services_bench(quick: bool = False, actor_counts: tuple[int, ...] = ACTO
             result["redis"]["full_window_mb"] = round(
                 result["redis"]["bytes_per_position"] * window * positions_per_game / 2**20, 1)
             result["ingest"] = [ingest(replays, redis_pid, fingerprint, games, positions_per_game, n,
-                                       seconds, config.batch_size) for n in actor_counts]
+                                       seconds, config.batch_size, games_per_call=games_per_call)
+                                for n in actor_counts]
             # what the replay takes with nobody sampling (issue 32's "cheaper games")
             result["ingest_alone"] = [ingest(replays, redis_pid, fingerprint, games, positions_per_game, n,
-                                             seconds, config.batch_size, sampler=False)
+                                             seconds, config.batch_size, sampler=False,
+                                             games_per_call=games_per_call)
                                       for n in actor_counts]
             in_process, train_ms = learner_in_process(config, 3.0 if quick else 10.0)
             fed = learner_fed_by_replay(replays, OVERRIDES, directory, 3.0 if quick else 15.0)

@@ -49,9 +49,10 @@ def request_parts(fingerprint: pb.ConfigFingerprint, game: pb.Game) -> tuple[byt
     return _length_delimited(FINGERPRINT_FIELD, fingerprint.SerializeToString()), rest.SerializeToString()
 
 
-def add_games_request(head: bytes, game_rest: bytes, key: bytes) -> bytes:
-    game = _length_delimited(KEY_FIELD, key) + game_rest
-    return head + _length_delimited(GAME_FIELD, game)
+def add_games_request(head: bytes, game_rests: list[bytes], keys: list[bytes]) -> bytes:
+    """One AddGames request of these games (a repeated field is its elements one after another)."""
+    return head + b"".join(_length_delimited(GAME_FIELD, _length_delimited(KEY_FIELD, key) + rest)
+                           for rest, key in zip(game_rests, keys, strict=True))
 
 
 def own_channel(address: str) -> grpc.Channel:
@@ -87,10 +88,12 @@ class ActorLoad:
     gate: StartGate  # one arrival per simulated actor
     seconds: float
     first_actor: int = 0  # of this process's actors, over all processes
+    games_per_call: int = 1  # games in one AddGames (an actor sends those waiting together)
 
 
 def run_actors(load: ActorLoad) -> dict:
-    """Each simulated actor pushes one game per request; returns what replay acknowledged."""
+    """Each simulated actor pushes `games_per_call` games per request; returns what replay
+    acknowledged."""
     fingerprint = pb.ConfigFingerprint.FromString(load.fingerprint)
     messages = [pb.Game.FromString(g) for g in load.games]
     parts = [request_parts(fingerprint, m) for m in messages]
@@ -121,8 +124,9 @@ def run_actors(load: ActorLoad) -> dict:
                     time.sleep(min(next_send - now, end - now))
                     continue
                 next_send += 1.0 / load.games_per_s
-            head, rest = parts[i % len(parts)]
-            request = add_games_request(head, rest, uuid.uuid4().hex.encode())
+            picked = [(i + j) % len(parts) for j in range(load.games_per_call)]
+            request = add_games_request(parts[0][0], [parts[k][1] for k in picked],
+                                        [uuid.uuid4().hex.encode() for _ in picked])
             sent = time.monotonic()
             try:
                 reply = call(request, timeout=30)
@@ -133,8 +137,9 @@ def run_actors(load: ActorLoad) -> dict:
             if time.monotonic() <= end:  # acknowledged inside the window
                 acked += reply.stored
                 duplicates += reply.duplicates
-                positions += lengths[i % len(parts)] * reply.stored
-            i += 1
+                # games stored of those sent (all of them, unless some were duplicates)
+                positions += sum(lengths[k] for k in picked) * reply.stored // len(picked)
+            i += load.games_per_call
         channel.close()
         with lock:
             results.append({"acked": acked, "positions": positions, "duplicates": duplicates,

@@ -58,7 +58,8 @@ def _bench(args: argparse.Namespace) -> int:
 
         counts = tuple(int(n) for n in args.actors.split(",")) if args.actors else ACTOR_COUNTS
         print(json.dumps(run_services_bench(quick=args.quick, actor_counts=counts, seconds=args.seconds,
-                                            replay_shards=args.replay_shards), indent=1))
+                                            replay_shards=args.replay_shards,
+                                            games_per_call=args.games_per_call), indent=1))
         return 0
     from muzero_bench.bench_command import run_benchmarks
 
@@ -128,6 +129,9 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--replay-shards", type=int, default=1,
                        help="services: replay processes (one Redis, a key prefix each); the simulated "
                        "actors are dealt out over them, the sampler and the learner sample across all")
+    bench.add_argument("--games-per-call", type=int, default=1,
+                       help="services: games in one AddGames of a simulated actor (default 1; an "
+                       "actor sends the games waiting for the push together, up to 16)")
     bench.set_defaults(func=_bench)
 
     from services.runtime.settings import add_serve_arguments

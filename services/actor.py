@@ -43,6 +43,8 @@ from services.wire.codec import encode_game
 log = logging.getLogger("muzero.actor")
 
 MAX_PENDING_GAMES = 64
+MAX_GAMES_PER_PUSH = 16
+PUSH_BYTES_SHARE = 0.5  # of max_message_bytes, for one AddGames request
 DRAIN_TIMEOUT_S = 10.0
 SUMMARY_PREFIX = "actor summary: "
 
@@ -73,6 +75,8 @@ class ActorService:
         self.board = ctx.runtime.board
         self.pushed = 0  # acknowledged by replay
         self.unacknowledged = 0  # finished, given up on at shutdown
+        self._held: pb.Game | None = None  # taken, over one request's bytes: the next one's first
+        self._end_taken = False  # the end marker (None) left the queue
 
     def _landed(self, slot: int, game_key: str) -> bool:
         """Whether a game whose shard went away unanswered had landed there (in Redis): if so it
@@ -87,67 +91,119 @@ class ActorService:
             log.info("game %s had landed in shard %d before it went away: not sent again", game_key, slot)
         return landed
 
+    def _take(self) -> list[pb.Game]:
+        """The next games to send in one request: blocks for the first, then takes whatever else
+        is waiting, up to MAX_GAMES_PER_PUSH and PUSH_BYTES_SHARE of the message limit (one
+        call's cost for many games: a replay pays mostly per call). [] once the end marker is
+        taken."""
+        first, self._held = self._held, None
+        if first is None and not self._end_taken:
+            first = self.pending.get()
+        if first is None:
+            self._end_taken = True
+            return []
+        games, size = [first], first.ByteSize()
+        limit = self.settings.max_message_bytes * PUSH_BYTES_SHARE
+        while len(games) < MAX_GAMES_PER_PUSH and not self._end_taken:
+            try:
+                game = self.pending.get_nowait()
+            except queue.Empty:
+                break
+            if game is None:
+                self._end_taken = True
+            elif size + game.ByteSize() > limit:
+                self._held = game  # first of the next request
+                break
+            else:
+                games.append(game)
+                size += game.ByteSize()
+        return games
+
+    def _waiting(self) -> int:
+        """Finished games not yet taken from the queue (the end marker is not a game)."""
+        with self.pending.mutex:
+            queued = sum(1 for g in self.pending.queue if g is not None)
+        return queued + (self._held is not None)
+
+    def _acknowledged(self, count: int) -> None:
+        self.metrics.pushed.inc(count)
+        self.pushed += count
+
     def _push(self) -> None:
-        """Sends finished games one request at a time, retrying until replay acknowledges."""
-        backoff = Backoff(0.1, 5.0)
-        while (game := self.pending.get()) is not None:
-            request = pb.AddGamesRequest(fingerprint=self.fingerprint, games=[game])
-            sent, waited = False, False  # sent: a retry stays with the game's shard
-            while True:
-                try:
-                    if self.picker is not None:
-                        stub = self.picker.pick(in_flight=sent)
-                        if stub is None:  # no shard is live: nowhere to send it yet
-                            if self.stop.is_set() and time.monotonic() > self._drain_deadline:
-                                self.unacknowledged = self.pending.qsize()
-                                log.warning("giving up on %d unacknowledged games at shutdown: no "
-                                            "replay shard is live", self.unacknowledged)
-                                self.push_done.set()
-                                return
-                            if not waited:
-                                log.warning("no replay shard is live yet: game %s waits", game.game_key)
-                                waited = True
-                            time.sleep(0.5)
-                            continue
-                        if self.picker.left is not None and self._landed(self.picker.left, game.game_key):
-                            self.metrics.pushed.inc()  # stored there before its replica went away
-                            self.pushed += 1
-                            backoff.reset()
-                            break
-                        self.replay, sent = stub, True
-                    # while draining at shutdown, no call outlives the drain (a replay that is
-                    # gone would otherwise hold it for the whole wait_for_ready timeout)
-                    left = 30.0
-                    if self.stop.is_set():
-                        left = min(DRAIN_TIMEOUT_S, self._drain_deadline - time.monotonic())
-                    self.replay.AddGames(request, timeout=max(0.5, left),
-                                         wait_for_ready=self.picker is None)
-                    self.metrics.pushed.inc()
-                    self.pushed += 1
-                    backoff.reset()
-                    break
-                except grpc.RpcError as exc:
-                    code = exc.code()
-                    self.ctx.count_client_error("/muzero.v1.Replay/AddGames", exc)
-                    if code == grpc.StatusCode.INVALID_ARGUMENT:
-                        log.error("replay refused game %s as malformed: %s", game.game_key, exc.details())
-                        break
-                    if refused_for_good(exc):
-                        self.unacknowledged = self.pending.qsize() + 1
-                        self.board.fail(f"replay refuses this actor ({code.name}): {exc.details()}")
-                        self.push_done.set()
-                        return
-                    if code != grpc.StatusCode.RESOURCE_EXHAUSTED:  # that one is the rate limiter
-                        log.warning("replay unavailable (%s): retrying game %s", code.name, game.game_key)
-                    if self.stop.is_set() and time.monotonic() > self._drain_deadline:
-                        # the None marker is queued last: it is not a game
-                        self.unacknowledged = self.pending.qsize()
-                        log.warning("giving up on %d unacknowledged games at shutdown", self.unacknowledged)
-                        self.push_done.set()
-                        return
-                    backoff.wait()
+        """Sends finished games, those waiting together in one request, retrying until replay
+        acknowledges. A request refused as malformed is sent again game by game, so that only
+        the malformed game is dropped."""
+        while games := self._take():
+            requests = [games]
+            while requests:
+                games = requests.pop(0)
+                outcome = self._send(games, left_after=sum(len(r) for r in requests))
+                if outcome == "malformed" and len(games) > 1:
+                    requests[:0] = [[game] for game in games]
+                elif outcome == "gave up":
+                    self.push_done.set()
+                    return
             self.metrics.pending_games.set(self.pending.qsize())
         self.push_done.set()
+
+    def _send(self, games: list[pb.Game], left_after: int) -> str:
+        """One request of `games` until acknowledged: 'acknowledged', 'malformed' (replay refused
+        it) or 'gave up' (shutdown's drain ran out, or replay refuses this actor for good);
+        `left_after`: games of this push still to send after these, for the shutdown count."""
+        backoff = Backoff(0.1, 5.0)
+        sent, waited = False, False  # sent: a retry stays with the games' shard
+        keys = games[0].game_key if len(games) == 1 else f"{len(games)} games from {games[0].game_key}"
+        while True:
+            try:
+                if self.picker is not None:
+                    stub = self.picker.pick(in_flight=sent)
+                    if stub is None:  # no shard is live: nowhere to send them yet
+                        if self.stop.is_set() and time.monotonic() > self._drain_deadline:
+                            self.unacknowledged = len(games) + left_after + self._waiting()
+                            log.warning("giving up on %d unacknowledged games at shutdown: no "
+                                        "replay shard is live", self.unacknowledged)
+                            return "gave up"
+                        if not waited:
+                            log.warning("no replay shard is live yet: %s waits", keys)
+                            waited = True
+                        time.sleep(0.5)
+                        continue
+                    if self.picker.left is not None:
+                        left = self.picker.left
+                        landed = [g for g in games if self._landed(left, g.game_key)]
+                        if landed:  # stored there before its replica went away
+                            self._acknowledged(len(landed))
+                            games = [g for g in games if g not in landed]
+                            if not games:
+                                return "acknowledged"
+                    self.replay, sent = stub, True
+                # while draining at shutdown, no call outlives the drain (a replay that is
+                # gone would otherwise hold it for the whole wait_for_ready timeout)
+                wait = 30.0
+                if self.stop.is_set():
+                    wait = min(DRAIN_TIMEOUT_S, self._drain_deadline - time.monotonic())
+                request = pb.AddGamesRequest(fingerprint=self.fingerprint, games=games)
+                self.replay.AddGames(request, timeout=max(0.5, wait), wait_for_ready=self.picker is None)
+                self._acknowledged(len(games))
+                return "acknowledged"
+            except grpc.RpcError as exc:
+                code = exc.code()
+                self.ctx.count_client_error("/muzero.v1.Replay/AddGames", exc)
+                if code == grpc.StatusCode.INVALID_ARGUMENT:
+                    if len(games) == 1:
+                        log.error("replay refused game %s as malformed: %s", keys, exc.details())
+                    return "malformed"
+                if refused_for_good(exc):
+                    self.unacknowledged = len(games) + left_after + self._waiting()
+                    self.board.fail(f"replay refuses this actor ({code.name}): {exc.details()}")
+                    return "gave up"
+                if code != grpc.StatusCode.RESOURCE_EXHAUSTED:  # that one is the rate limiter
+                    log.warning("replay unavailable (%s): retrying %s", code.name, keys)
+                if self.stop.is_set() and time.monotonic() > self._drain_deadline:
+                    self.unacknowledged = len(games) + left_after + self._waiting()
+                    log.warning("giving up on %d unacknowledged games at shutdown", self.unacknowledged)
+                    return "gave up"
+                backoff.wait()
 
     def run(self) -> None:
         c = self.config

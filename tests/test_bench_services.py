@@ -6,6 +6,7 @@ from __future__ import annotations
 import threading
 
 import numpy as np
+import pytest
 from service_helpers import replay_server, wait_for
 
 from muzero_bench.bench_services import new_gate, record_games
@@ -26,12 +27,13 @@ def test_a_spliced_request_is_the_message_it_stands_for() -> None:
     message = encode_game(game, game_key="", actor_id="bench", weights_version=7)
     fingerprint = pb.ConfigFingerprint(env_id="CartPole-v1", observation_shape=[4], action_count=2)
     head, rest = request_parts(fingerprint, message)
-    parsed = pb.AddGamesRequest.FromString(add_games_request(head, rest, b"k" * 32))
-    assert parsed.fingerprint == fingerprint and len(parsed.games) == 1
-    expected = pb.Game()
-    expected.CopyFrom(message)
-    expected.game_key = "k" * 32
-    assert parsed.games[0] == expected
+    parsed = pb.AddGamesRequest.FromString(add_games_request(head, [rest, rest], [b"k" * 32, b"j" * 32]))
+    assert parsed.fingerprint == fingerprint and len(parsed.games) == 2
+    for key, got in zip(("k" * 32, "j" * 32), parsed.games):
+        expected = pb.Game()
+        expected.CopyFrom(message)
+        expected.game_key = key
+        assert got == expected
 
 
 def run_gated(target, load, arrivals: int):
@@ -44,16 +46,20 @@ def run_gated(target, load, arrivals: int):
     return out
 
 
-def test_generated_games_arrive_whole_and_once_each(redis_server) -> None:
+@pytest.mark.parametrize("games_per_call", [1, 4])
+def test_generated_games_arrive_whole_and_once_each(redis_server, games_per_call: int) -> None:
     recorded = record_games(3, steps=40)
     templates = [encode_game(g, game_key="", actor_id="bench").SerializeToString() for g in recorded]
     with replay_server(redis_server.url, ["replay_buffer_size=100000", "min_replay_positions=100",
                                           "batch_size=16", "unroll_steps=5"]) as replay:
         address = f"127.0.0.1:{replay.runtime.port}"
         fingerprint = replay.fingerprint.SerializeToString()
-        load = ActorLoad(address, fingerprint, templates, 3, 0.0, new_gate(), 1.0)
+        load = ActorLoad(address, fingerprint, templates, 3, 0.0, new_gate(), 1.0,
+                         games_per_call=games_per_call)
         pushed = run_gated(run_actors, load, 3)
         assert pushed["errors"] == 0 and pushed["duplicates"] == 0 and pushed["acked_games"] > 10
+        assert pushed["acked_games"] % games_per_call == 0  # whole requests
+        assert pushed["acked_positions"] > 0
 
         stored = list(replay.store.load())
         # acknowledged in the window or just after it: every acknowledgement is one stored game
