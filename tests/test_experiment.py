@@ -376,7 +376,9 @@ def test_a_report_over_an_archived_grid_equals_the_report_before(grid: tuple[Pat
     assert (copy / "runs.tar.xz").is_file() and not list(copy.rglob("metrics.csv"))
     for results, before in reports.items():
         deleted, kept = drop_seed_copies(results)
-        assert deleted == 4 and kept == [] and not list(results.rglob("seed*.csv"))
+        # 2 variants x 2 seeds, then each variant's mean: the report computes it from the runs
+        assert deleted == 4 + 2 and kept == [] and not list(results.rglob("seed*.csv"))
+        assert not list(results.glob("*/*/lr*.csv"))
         after = write_report(results, tmp_path / "after" / results.name).read_text()
         assert after == before and "## Data budget" in after and "## Compute" in after
 

@@ -13,7 +13,7 @@ import yaml
 from muzero_core.config import ConfigError
 from muzero_research.experiments import run_files
 from muzero_research.experiments.archive import archive_grid, drop_seed_copies
-from muzero_research.experiments.layout import find_curve_sets, write_curve, write_curve_set
+from muzero_research.experiments.layout import find_curve_sets, read_curve, write_curve, write_curve_set
 
 METRICS = "step,env_steps,total\n10,100,1.5\n20,230,1.25\n"
 
@@ -91,10 +91,14 @@ def test_seed_copies_go_and_the_curves_are_read_from_the_runs(grid: Path) -> Non
     write_curve_set(results, "default", "CartPole-v1", "0.0", seeds, meta)
     before = find_curve_sets(results)
     archive_grid(grid)
-    assert drop_seed_copies(results) == (2, [])
+    mean = results / "default" / "CartPole-v1" / "lr0.0.csv"
+    assert read_curve(mean) == {0: 11.0, 10: 25.0}
+    assert drop_seed_copies(results) == (3, [])  # two seed copies, then the mean of their runs
     assert not list((results / "default" / "CartPole-v1" / "lr0.0").glob("seed*.csv"))
+    assert not mean.exists()
     after = find_curve_sets(results)
     assert [i.seeds for i in after] == [i.seeds for i in before] == [seeds]
+    assert [(i.group, i.env, i.tag, i.mean_path) for i in after] == [("default", "CartPole-v1", "0.0", mean)]
     # a copy that differs from its run is kept, and a seed without a readable run is an error
     write_curve(results / "default" / "CartPole-v1" / "lr0.0" / "seed0.csv", {0: 99.0})
     kept = drop_seed_copies(results)
@@ -104,6 +108,18 @@ def test_seed_copies_go_and_the_curves_are_read_from_the_runs(grid: Path) -> Non
     (results / "default" / "CartPole-v1" / "lr0.0" / "variant.yaml").write_text(yaml.safe_dump(meta))
     with pytest.raises(ConfigError, match="no readable run for seed 1"):
         find_curve_sets(results)
+
+
+def test_a_mean_that_is_not_the_mean_of_its_runs_is_kept(grid: Path) -> None:
+    results = grid / "results"
+    runs = grid / "runs" / "default" / "CartPole-v1" / "lr0.0"
+    meta = {"seeds": [0, 1], "runs": [{"seed": s, "run_dir": str(runs / f"seed{s}")} for s in (0, 1)]}
+    curves = {0: {0: 10.0, 10: 20.0}, 1: {0: 12.0, 10: 30.0}}
+    write_curve_set(results, "default", "CartPole-v1", "0.0", curves, meta)
+    mean = results / "default" / "CartPole-v1" / "lr0.0.csv"
+    write_curve(mean, {0: 11.0, 10: 26.0})  # not the runs' mean (25.0 at step 10)
+    deleted, kept = drop_seed_copies(results)
+    assert deleted == 2 and mean.is_file() and "differs from the mean" in kept[0], kept
 
 
 def test_a_relative_run_dir_is_found_under_a_folder_above_the_results(grid: Path,

@@ -13,8 +13,9 @@ muzero_research/experiments/run_files.py.
 
 --seed-copies: in a results layout, each lr<w>/seed<S>.csv whose curve equals that of the run
 variant.yaml names for seed S (eval.csv, or eval_reference.csv for the reference protocol) is
-deleted: `muzero report` then reads the run's own file (experiments/layout.py). A copy that
-differs, or whose run is not found, is kept and named."""
+deleted: `muzero report` then reads the run's own file (experiments/layout.py); then the
+variant's lr<w>.csv, if it equals the mean of those runs' curves (the report computes it). A copy
+that differs, or whose run is not found, is kept and named."""
 
 from __future__ import annotations
 
@@ -28,7 +29,14 @@ from pathlib import Path
 import yaml
 
 from muzero_research.experiments import run_files
-from muzero_research.experiments.layout import META_FILE, SEED_FILE, read_curve, run_curve_path, variant_runs
+from muzero_research.experiments.layout import (
+    META_FILE,
+    SEED_FILE,
+    read_curve,
+    run_curve_path,
+    seed_statistics,
+    variant_runs,
+)
 
 KEEP = ("config.yaml", "eval.csv", "eval_reference.csv")
 SEED_CONFIG = re.compile(r"seed\d+\.yaml$")
@@ -103,7 +111,35 @@ def drop_seed_copies(results: Path) -> tuple[int, list[str]]:
             else:
                 seed_file.unlink()
                 deleted += 1
+        deleted += _drop_mean_copy(meta_path, meta, results, kept)
     return deleted, kept
+
+
+def _drop_mean_copy(meta_path: Path, meta: dict, results: Path, kept: list[str]) -> int:
+    """Delete a variant's lr<w>.csv once its seeds are read from the runs and it equals their mean
+    as `muzero experiment` wrote it (seed_statistics over the steps every seed has); 1 if deleted."""
+    mean_file = meta_path.parent.parent / f"{meta_path.parent.name}.csv"  # lr0.5/ -> lr0.5.csv
+    if not mean_file.is_file() or any(SEED_FILE.match(p.name) for p in meta_path.parent.glob("seed*.csv")):
+        return 0  # nothing to delete, or seeds of its own (a grid's layout keeps its mean beside them)
+    runs = variant_runs(meta, results)
+    curves = []
+    for seed in meta.get("seeds") or []:
+        run_dir = runs.get(int(seed))
+        source = run_curve_path(run_dir, meta) if run_dir is not None else None
+        if source is None or not run_files.exists(source):
+            kept.append(f"{mean_file}: the run of seed {seed} is not found")
+            return 0
+        curves.append(read_curve(source))
+    steps, mean, _ = seed_statistics(curves)
+    written = read_curve(mean_file)
+    # equal up to the order of the sum (the seeds' order when it was written)
+    same = bool(curves) and list(written) == steps.tolist() and all(
+        abs(written[s] - m) <= 1e-9 * max(1.0, abs(m)) for s, m in zip(steps.tolist(), mean.tolist()))
+    if not same:
+        kept.append(f"{mean_file}: differs from the mean of its seeds' runs")
+        return 0
+    mean_file.unlink()
+    return 1
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -117,7 +153,8 @@ def main(argv: list[str] | None = None) -> int:
     for folder in args.folders:
         if args.seed_copies:
             deleted, kept = drop_seed_copies(folder)
-            print(f"{folder}: {deleted} seed copies deleted, {len(kept)} kept")
+            print(f"{folder}: {deleted} copies deleted (seed curves, then the mean of their runs), "
+                  f"{len(kept)} kept")
             for why in kept:
                 print(f"  kept {why}", file=sys.stderr)
         else:

@@ -10,8 +10,10 @@ for l^g + l^c, as in the paper's figures.
 A variant without seed<S>.csv files (a committed grid's, docs/results/ARCHIVES.md: the copies were
 deleted where the runs are committed beside them) has its seeds' curves read from the runs that
 variant.yaml names (`runs`: seed, run_dir), their eval.csv (eval_reference.csv for the reference
-protocol), through run_files. A run_dir is taken as written (absolute, or relative to the working
-folder), else relative to a folder above the results folder (a checkout's root)."""
+protocol), through run_files; one without lr<weight>.csv (deleted where it equalled the mean of
+those curves) is found by its variant.yaml, and its mean is computed. A run_dir is taken as
+written (absolute, or relative to the working folder), else relative to a folder above the
+results folder (a checkout's root)."""
 
 from __future__ import annotations
 
@@ -148,7 +150,11 @@ def find_curve_sets(results: Path) -> list[CurveSet]:
     """Every <group>/<env>/lr<tag>.csv under `results`, with its seeds and variant.yaml if any:
     the seeds from seed<S>.csv, or where there are none from the runs variant.yaml names."""
     found = []
-    for path in sorted(results.glob("*/*/lr*.csv")):
+    means = set(results.glob("*/*/lr*.csv"))
+    # a variant whose mean file is not kept (its copy of the seeds' mean was deleted) is found by
+    # its variant.yaml; its mean is then the seeds' (seed_statistics)
+    means |= {m.parent.parent / f"{m.parent.name}.csv" for m in results.glob(f"*/*/lr*/{META_FILE}")}
+    for path in sorted(means):
         group, env, tag = path.parent.parent.name, path.parent.name, path.stem[2:]
         item = CurveSet(group, env, tag, path)
         folder = path.with_suffix("")
