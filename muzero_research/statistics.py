@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 
 import numpy as np
 
@@ -82,3 +83,56 @@ def bootstrap_interval(values: list[float], level: float = 0.95, draws: int = 10
     means = a[rng.integers(0, len(a), (draws, len(a)))].mean(axis=1)
     low, high = np.quantile(means, [(1 - level) / 2, (1 + level) / 2])
     return float(low), float(high)
+
+
+def bootstrap_difference_interval(base: list[float], other: list[float], level: float = 0.95,
+                                  draws: int = 10000, seed: int = 0) -> tuple[float, float]:
+    """Percentile bootstrap interval of mean(other) - mean(base): each group resampled with
+    replacement on its own (seeded), `draws` times."""
+    if not base or not other:
+        return float("nan"), float("nan")
+    a, b = np.asarray(base, np.float64), np.asarray(other, np.float64)
+    rng = np.random.default_rng(seed)
+    diffs = (b[rng.integers(0, len(b), (draws, len(b)))].mean(axis=1)
+             - a[rng.integers(0, len(a), (draws, len(a)))].mean(axis=1))
+    low, high = np.quantile(diffs, [(1 - level) / 2, (1 + level) / 2])
+    return float(low), float(high)
+
+
+def fisher_exact_p(successes_a: int, n_a: int, successes_b: int, n_b: int) -> float:
+    """Two-sided Fisher's exact test of two proportions: the probability, with the margins fixed,
+    of every table no more likely than the observed one (the usual two-sided rule)."""
+    total, successes = n_a + n_b, successes_a + successes_b
+    denominator = math.comb(total, n_a)
+
+    def probability(k: int) -> float:  # k successes in group a
+        return math.comb(successes, k) * math.comb(total - successes, n_a - k) / denominator
+
+    observed = probability(successes_a)
+    low, high = max(0, successes - n_b), min(successes, n_a)
+    return min(1.0, sum(p for k in range(low, high + 1)
+                        if (p := probability(k)) <= observed * (1 + 1e-9)))
+
+
+def _binomial_cdf(k: int, n: int, p: float) -> float:
+    return sum(math.comb(n, i) * p ** i * (1 - p) ** (n - i) for i in range(k + 1))
+
+
+def clopper_pearson(successes: int, n: int, level: float = 0.95) -> tuple[float, float]:
+    """The exact (Clopper-Pearson) binomial interval of successes / n, by bisection on the
+    binomial tails (no scipy): the p at which P(X >= k) and P(X <= k) reach (1 - level) / 2."""
+    if n <= 0 or not 0 <= successes <= n:
+        raise ValueError(f"clopper_pearson: need 0 <= successes <= n and n > 0, got {successes} of {n}")
+    tail = (1 - level) / 2
+
+    def bisect(below: Callable[[float], bool]) -> float:
+        lo, hi = 0.0, 1.0
+        for _ in range(100):
+            mid = (lo + hi) / 2
+            lo, hi = (mid, hi) if below(mid) else (lo, mid)
+        return (lo + hi) / 2
+
+    # lower: the p where P(X >= k | p) = tail (it rises with p); upper: where P(X <= k | p) = tail
+    lower = 0.0 if successes == 0 else bisect(lambda p: 1 - _binomial_cdf(successes - 1, n, p) < tail)
+    upper = 1.0 if successes == n else bisect(lambda p: _binomial_cdf(successes, n, p) > tail)
+    return lower, upper
