@@ -5,7 +5,8 @@ real replay service (`muzero serve replay`) and, for the learner figures, the re
 service, then drives them from processes of its own (muzero_bench/load_generator.py):
 
 - ingest: N simulated actors (1, 8, 64, 256), one connection each, push recorded CartPole games
-  (one per request, as actors do) while a sampler takes batches at full speed; games and
+  (`--games-per-call` per request: 1 by default, up to 16 as an actor sends the games waiting
+  for its push) while a sampler takes batches at full speed; games and
   positions per second acknowledged (in Redis), AddGames and SampleBatch latency, batches per
   second, and the CPU each party used (cores = CPU seconds / wall seconds);
 - ingest_alone: the same rows with no sampler (what one replay takes);
