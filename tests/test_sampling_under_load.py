@@ -11,11 +11,11 @@ from concurrent import futures
 import grpc
 import numpy as np
 from prometheus_client import CollectorRegistry
-from service_helpers import add_request, make_game
+from service_helpers import add_request, make_game, replay_server, wait_for
 
 from muzero_core.config import load_config
 from services.replay.priority_pool import REPLAY_FIRST, SplitThreadPool, call_method
-from services.replay.replay_service import ReplayServicer
+from services.replay.replay_service import INDEX_CHUNK, ReplayServicer
 from services.replay.replay_store import RedisReplayStore
 from services.runtime.grpc_runtime import Security, ServiceRuntime
 from services.runtime.metrics import ReplayMetrics
@@ -175,3 +175,38 @@ def test_the_replay_services_runtime_routes_the_learners_calls_to_their_threads(
     finally:
         channel.close()
         runtime.stop(0)
+
+
+def test_a_waiting_sampler_goes_between_the_index_writes_of_a_large_group(redis_server) -> None:
+    """Sampling first: a group commit of 64 games indexes them INDEX_CHUNK at a time, and a
+    SampleBatch waiting for the index lock is served after the first chunk, not after all 64."""
+    rng = np.random.default_rng(5)
+    with replay_server(redis_server.url, ["min_replay_positions=1", "replay_buffer_size=1000"]) as r:
+        r.stub.AddGames(add_request(r.fingerprint, [("first", make_game(20, 0.0, rng))]), timeout=10)
+        buffer = r.servicer.buffer
+        add_game, sample_batch = buffer.add_game, buffer.sample_batch
+        indexed: list[int] = []
+        sampled_after: list[int] = []
+        samplers: list[threading.Thread] = []
+
+        def sample() -> None:
+            r.stub.SampleBatch(pb.SampleBatchRequest(fingerprint=r.fingerprint, batch_size=8), timeout=30)
+
+        def counted_add(*args, **kwargs):
+            indexed.append(1)
+            if len(indexed) == 1:  # the group's first game: a sampler arrives and waits
+                samplers.append(threading.Thread(target=sample))
+                samplers[0].start()
+                wait_for(lambda: r.servicer.samplers_waiting == 1, 20, "the sampler waiting for the index")
+            return add_game(*args, **kwargs)
+
+        def noted_sample(*args, **kwargs):
+            sampled_after.append(len(indexed))
+            return sample_batch(*args, **kwargs)
+
+        buffer.add_game, buffer.sample_batch = counted_add, noted_sample
+        games = [(f"g{i}", make_game(10, float(i), rng)) for i in range(64)]
+        reply = r.stub.AddGames(add_request(r.fingerprint, games), timeout=30)
+        samplers[0].join(30)
+        assert reply.stored == 64 and len(indexed) == 64
+        assert sampled_after == [INDEX_CHUNK], sampled_after

@@ -9,11 +9,13 @@ on any hardware), and none at all with reanalyze=false."""
 
 from __future__ import annotations
 
+import contextlib
 import logging
 import sys
 import threading
 import time
 import zlib
+from collections.abc import Iterator
 from dataclasses import dataclass
 
 import grpc
@@ -55,6 +57,8 @@ MAX_BATCH = 4096
 MAX_WAIT_S = 30.0
 CLAIM_S = 60.0  # a game handed to a reanalyser is not handed to another for this long
 INTAKE_THREADS = 2
+INDEX_CHUNK = 16  # games a group commit adds to the index per turn of the index lock
+SAMPLER_TURN_S = 0.005  # the most a group's index writes wait between chunks for samplers
 # A thread that wants the GIL waits this long before the holder is asked to let go (Python's
 # default 5 ms); with dozens of AddGames threads runnable, a SampleBatch waited several turns.
 # Process-wide: the replay process is all this service.
@@ -127,6 +131,8 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         # games are written to Redis outside the lock, concurrent AddGames in one pipeline
         self.commit: GroupCommit = GroupCommit(self.store.add_games, self._index_written, max_items=256)
         self.changed = threading.Condition(self.lock)
+        self.samplers_waiting = 0  # SampleBatch calls waiting for the index lock (_sampler_turn)
+        self.samplers_lock = threading.Lock()
         # each shard (its own key prefix) samples from its own stream
         self.rng = np.random.default_rng([config.seed + 4242, zlib.crc32(store.prefix.encode())])
         self.games_added_total = 0
@@ -397,8 +403,20 @@ class ReplayServicer(pb_grpc.ReplayServicer):
 
     def _index_written(self, games: list[tuple[str, GameRecord, str, int, np.ndarray]],
                        results: list[AddResult]) -> None:
-        """The group commit's second half: the games Redis took, into the index, in Redis' order."""
+        """The group commit's second half: the games Redis took, into the index, in Redis' order,
+        INDEX_CHUNK at a time: a group holds up to 256 games, and a SampleBatch waiting for the
+        index lock goes between two chunks (sampling first), not after the whole group."""
         self._written()
+        for start in range(0, len(games), INDEX_CHUNK):
+            # the lock is free here: a waiting sampler takes it before the next chunk (bounded,
+            # so that a stream of samplers cannot hold the index writes off for long)
+            turn_ends = time.monotonic() + SAMPLER_TURN_S
+            while start and self.samplers_waiting and time.monotonic() < turn_ends:
+                time.sleep(0.0001)
+            self._index_chunk(games[start:start + INDEX_CHUNK], results[start:start + INDEX_CHUNK])
+
+    def _index_chunk(self, games: list[tuple[str, GameRecord, str, int, np.ndarray]],
+                     results: list[AddResult]) -> None:
         with self.changed:
             stored = duplicates = 0
             for (_, game, _, _, value_targets), result in zip(games, results, strict=True):
@@ -448,7 +466,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, f"max_wait_s must be in [0, {MAX_WAIT_S}]")
         deadline = time.monotonic() + request.max_wait_s
         self._ensure_index(context)
-        with self.slots.slot() as may_wait, self.changed:
+        with self.slots.slot() as may_wait, self._sampler_turn():
             while (reason := self.limiter.sample_block_reason(self.buffer.num_positions)) is not None:
                 remaining = deadline - time.monotonic()
                 if not may_wait or remaining <= 0 or not context.is_active():
@@ -474,6 +492,22 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         write_batch(reply.batch, batch)
         write_array(reply.sampled_priorities, sampled)
         return reply
+
+    @contextlib.contextmanager
+    def _sampler_turn(self) -> Iterator[None]:
+        """The index lock (as `self.changed`) for a sampler: counted while it waits, so that the
+        index writes of a group commit let it in between their chunks."""
+        with self.samplers_lock:
+            self.samplers_waiting += 1
+        try:
+            self.changed.acquire()
+        finally:
+            with self.samplers_lock:
+                self.samplers_waiting -= 1
+        try:
+            yield
+        finally:
+            self.changed.release()
 
     def UpdatePriorities(self, request, context):
         self._check(request, context)
