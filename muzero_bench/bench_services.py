@@ -198,9 +198,11 @@ def fill(address: str, fingerprint: bytes, games: list[bytes], count: int, timeo
 
 def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: list[bytes],
            positions_per_game: float, actors: int, seconds: float, batch_size: int,
-           sampler: bool = True, games_per_call: int = 1) -> dict:
-    """One row: `actors` simulated actors pushing as fast as acknowledged, beside a learner-like
-    sampler (sampler=False: ingest alone, what one replay takes with nobody sampling)."""
+           sampler: bool = True, games_per_call: int = 1, samplers: int = 1) -> dict:
+    """One row: `actors` simulated actors pushing as fast as acknowledged, beside `samplers`
+    learner-like samplers, each a process of its own (a learner keeps several batches in flight,
+    one client in series measures its own latency, not what the replay serves); sampler=False:
+    ingest alone, what one replay takes with nobody sampling."""
     processes = 1 if actors == 1 else 2  # the machine's cores; more only add contention
     split = [actors // processes + (1 if k < actors % processes else 0) for k in range(processes)]
     address = ",".join(r.address for r in replays)  # actors dealt out over the shards in turn
@@ -210,7 +212,8 @@ def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: li
                                games_per_call))
         for k, n in enumerate(split)]
     if sampler:
-        jobs.append((run_sampler, SamplerLoad(address, fingerprint, batch_size, gate, seconds)))
+        jobs += [(run_sampler, SamplerLoad(address, fingerprint, batch_size, gate, seconds, seed=k))
+                 for k in range(samplers)]
     cpu = {}
 
     def mark() -> dict[str, float]:
@@ -222,21 +225,27 @@ def ingest(replays: list[Service], redis_pid: int, fingerprint: bytes, games: li
         cpu["end"] = mark()
 
     marker = threading.Thread(target=sample_cpu)
-    results = run_in_processes(jobs, gate, actors + int(sampler), timeout=seconds + 120, on_go=marker.start)
+    results = run_in_processes(jobs, gate, actors + (samplers if sampler else 0), timeout=seconds + 120,
+                               on_go=marker.start)
     marker.join()
     actor_results = [r for r in results if "acked_games" in r]
-    sampled = next((r for r in results if "batches" in r), {"batches": 0, "sample_s": [], "cpu_s": 0.0})
+    sampler_results = [r for r in results if "batches" in r]
+    sampled = {"batches": sum(r["batches"] for r in sampler_results),
+               "sample_s": [x for r in sampler_results for x in r["sample_s"]],
+               "cpu_s": sum(r["cpu_s"] for r in sampler_results)}
     latencies = [x for r in actor_results for x in r["latencies_s"]]
     acked = sum(r["acked_games"] for r in actor_results)
     return {
         "actors": actors,
         "games_per_call": games_per_call,
+        "samplers": samplers if sampler else 0,
         "games_per_s": round(acked / seconds, 1),
         "positions_per_s": round(sum(r["acked_positions"] for r in actor_results) / seconds),
         "duplicates": sum(r["duplicates"] for r in actor_results),
         "errors": sum(r["errors"] for r in actor_results),
         "add_games": percentiles_ms(latencies),
         "sample_batches_per_s": round(sampled["batches"] / seconds, 1),
+        "batches_per_sampler": [r["batches"] for r in sampler_results],
         "sample_batch": percentiles_ms(sampled["sample_s"]),
         "cores": {"load_generator": round(sum(r["cpu_s"] for r in actor_results) / seconds, 2),
                   "sampler": round(sampled["cpu_s"] / seconds, 2),
@@ -359,7 +368,7 @@ def redis_bytes(client, before: int, games: int, positions: int) -> dict:
 
 def run_services_bench(quick: bool = False, actor_counts: tuple[int, ...] = ACTOR_COUNTS,
                        seconds: float | None = None, replay_shards: int = 1,
-                       games_per_call: int = 1) -> dict[str, object]:
+                       games_per_call: int = 1, samplers: int = 1) -> dict[str, object]:
     seconds = seconds or (1.5 if quick else 8.0)
     config = load_config("cartpole", OVERRIDES)
     fingerprint = make_fingerprint(config, 4, 2).SerializeToString()
@@ -395,7 +404,8 @@ def run_services_bench(quick: bool = False, actor_counts: tuple[int, ...] = ACTO
             result["redis"]["full_window_mb"] = round(
                 result["redis"]["bytes_per_position"] * window * positions_per_game / 2**20, 1)
             result["ingest"] = [ingest(replays, redis_pid, fingerprint, games, positions_per_game, n,
-                                       seconds, config.batch_size, games_per_call=games_per_call)
+                                       seconds, config.batch_size, games_per_call=games_per_call,
+                                       samplers=samplers)
                                 for n in actor_counts]
             # what the replay takes with nobody sampling (issue 32's "cheaper games")
             result["ingest_alone"] = [ingest(replays, redis_pid, fingerprint, games, positions_per_game, n,

@@ -169,6 +169,7 @@ class SamplerLoad:
     seconds: float
     update_priorities: bool = True  # as the learner does after each step
     decode: bool = True  # time decoding the batch into arrays, as the learner does
+    seed: int = 0  # of the priorities it sends back (samplers side by side differ)
 
 
 def run_sampler(load: SamplerLoad) -> dict:
@@ -185,7 +186,7 @@ def run_sampler(load: SamplerLoad) -> dict:
                                  response_deserializer=pb.UpdatePrioritiesResponse.FromString)
     grpc.channel_ready_future(channel).result(timeout=30)
     request = pb.SampleBatchRequest(fingerprint=fingerprint, batch_size=load.batch_size, max_wait_s=1.0)
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(load.seed)
     sample_s, decode_s, update_s = [], [], []
     batches = not_ready = 0
     end = load.gate.arrive_and_wait() + load.seconds
@@ -221,8 +222,8 @@ def _run_sharded_sampler(load: SamplerLoad) -> dict:
     for channel in channels:
         grpc.channel_ready_future(channel).result(timeout=30)
     stubs = [pb_grpc.ReplayStub(c) for c in channels]
-    sampler = ShardedSampler(stubs, fingerprint, load.batch_size, beta=1.0, seed=0)
-    rng = np.random.default_rng(0)
+    sampler = ShardedSampler(stubs, fingerprint, load.batch_size, beta=1.0, seed=load.seed)
+    rng = np.random.default_rng(load.seed)
     sample_s, update_s = [], []
     batches = not_ready = 0
     end = load.gate.arrive_and_wait() + load.seconds

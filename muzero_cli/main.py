@@ -52,6 +52,16 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a whole number: {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be 1 or more, got {value}")
+    return value
+
+
 def _bench(args: argparse.Namespace) -> int:
     if args.what == "services":
         from muzero_bench.bench_services import ACTOR_COUNTS, run_services_bench
@@ -59,7 +69,8 @@ def _bench(args: argparse.Namespace) -> int:
         counts = tuple(int(n) for n in args.actors.split(",")) if args.actors else ACTOR_COUNTS
         print(json.dumps(run_services_bench(quick=args.quick, actor_counts=counts, seconds=args.seconds,
                                             replay_shards=args.replay_shards,
-                                            games_per_call=args.games_per_call), indent=1))
+                                            games_per_call=args.games_per_call,
+                                            samplers=args.samplers), indent=1))
         return 0
     from muzero_bench.bench_command import run_benchmarks
 
@@ -129,9 +140,13 @@ def build_parser() -> argparse.ArgumentParser:
     bench.add_argument("--replay-shards", type=int, default=1,
                        help="services: replay processes (one Redis, a key prefix each); the simulated "
                        "actors are dealt out over them, the sampler and the learner sample across all")
-    bench.add_argument("--games-per-call", type=int, default=1,
+    bench.add_argument("--games-per-call", type=_positive_int, default=1,
                        help="services: games in one AddGames of a simulated actor (default 1; an "
                        "actor sends the games waiting for the push together, up to 16)")
+    bench.add_argument("--samplers", type=_positive_int, default=1,
+                       help="services: learner-like samplers beside the actors, a process each "
+                       "(default 1; a learner keeps batches in flight, so one client in series "
+                       "measures its own round trips rather than what the replay serves)")
     bench.set_defaults(func=_bench)
 
     from services.runtime.settings import add_serve_arguments

@@ -95,3 +95,31 @@ def test_the_load_over_two_shards_reaches_both_and_samples_across_them(redis_ser
         sampled = run_gated(run_sampler, SamplerLoad(address, fingerprint, 16, new_gate(), 0.5), 1)
         assert sampled["batches"] > 0 and len(sampled["update_s"]) == sampled["batches"]
         assert min(sampled["rows_per_shard"]) > 0, sampled["rows_per_shard"]
+
+
+@pytest.mark.slow  # a `muzero serve replay` process and four load processes
+def test_an_ingest_row_runs_and_counts_every_sampler(redis_server, tmp_path) -> None:
+    """`--samplers 2`: two sampler processes beside the actors against a real `muzero serve
+    replay`; the row pools their batches and says what each got."""
+    import uuid
+
+    from muzero_bench.bench_services import OVERRIDES, Service, fill, ingest
+    from muzero_core.config import load_config
+    from services.wire.fingerprint import make_fingerprint
+
+    fingerprint = make_fingerprint(load_config("cartpole", OVERRIDES), 4, 2).SerializeToString()
+    games = [encode_game(g, game_key="", actor_id="bench").SerializeToString()
+             for g in record_games(4, steps=50)]
+    replay = Service("replay", OVERRIDES, ["--redis-url", redis_server.url, "--redis-prefix",
+                                           f"bench-{uuid.uuid4().hex[:8]}"], tmp_path)
+    try:
+        replay.wait_serving()
+        fill(replay.address, fingerprint, games, 40)  # 2,000 positions: above min_replay_positions
+        redis_pid = int(redis_server.client().info("server")["process_id"])
+        row = ingest([replay], redis_pid, fingerprint, games, 50.0, 2, 1.5, 32, samplers=2)
+    finally:
+        replay.stop()
+    assert row["samplers"] == 2 and len(row["batches_per_sampler"]) == 2
+    assert all(n > 0 for n in row["batches_per_sampler"]), row["batches_per_sampler"]
+    assert row["sample_batches_per_s"] == round(sum(row["batches_per_sampler"]) / 1.5, 1)
+    assert row["errors"] == 0 and row["duplicates"] == 0 and row["games_per_s"] > 0
