@@ -26,7 +26,7 @@ from muzero_core.support import support_to_scalar
 # a few tens around it (with the action repeat, a decision sums 4 frames)
 LUNARLANDER_OUTCOME_REWARD = 50.0
 FIELDS = ("value_at_end", "value_target_at_end", "value_before", "value_target_before",
-          "reward_before", "reward_target_before")
+          "reward_before", "reward_target_before", "value_after", "starts_before", "weight_before")
 
 
 @dataclass(frozen=True)
@@ -41,6 +41,16 @@ class EndingRow:
     value_target_before: float  # r_{T-1} + discount * that target
     reward_before: float  # the reward head's r(g(h(o_{T-1}), a_{T-1}))
     reward_target_before: float  # r_{T-1}
+    # v(g(h(o_{T-1}), a_{T-1})): the value the search reads after the last action, the model's
+    # own state for o_T; its target is value_target_at_end (0 where the episode ended)
+    value_after: float
+    # how often a window starts at o_{T-1} (the only windows that train v(h(o_{T-1})) and the
+    # reward of its step from h itself), against drawing positions uniformly: N P(T-1), with P
+    # the replay's priority^alpha over their sum, N the stored positions; and what the
+    # importance weights leave of it, (N P)^(1 - beta) (the batch-max scaling is the same for
+    # every row of a batch, so it is left out)
+    starts_before: float
+    weight_before: float
 
     def as_dict(self) -> dict[str, float | int | str]:
         return {"ending": self.ending, "games": self.games,
@@ -77,6 +87,9 @@ def ending_predictions(network: MuZeroNetwork, arrays: dict[str, np.ndarray],
     last_reward = arrays["reward"][before].astype(np.float64)
     target_end = np.where(terminated, 0.0, boot)
     target_before = last_reward + config.discount * target_end
+    priority = arrays["priority"].astype(np.float64)
+    uniform_rate = int(arrays["ids"][3]) * priority[before] / priority.sum()
+    weighted_rate = uniform_rate ** (1.0 - config.priority_beta)
 
     shape = network.shape
     obs_before = torch.as_tensor(arrays["obs"][before], dtype=torch.float32)
@@ -84,6 +97,7 @@ def ending_predictions(network: MuZeroNetwork, arrays: dict[str, np.ndarray],
     actions = torch.as_tensor(arrays["action"][before], dtype=torch.int64)
     states, reward_logits = unroll(network, obs_before[:, None], actions[:, None])
     value_before = support_to_scalar(network.predict(states[:, 0])[1], shape.value_support_size).numpy()
+    value_after = support_to_scalar(network.predict(states[:, 1])[1], shape.value_support_size).numpy()
     reward_before = support_to_scalar(reward_logits[:, 0], shape.reward_support_size).numpy()
     value_end = support_to_scalar(network.predict(network.represent(obs_end))[1],
                                   shape.value_support_size).numpy()
@@ -96,5 +110,7 @@ def ending_predictions(network: MuZeroNetwork, arrays: dict[str, np.ndarray],
             name, int(pick.sum()),
             float(value_end[pick].mean()), float(target_end[pick].mean()),
             float(value_before[pick].mean()), float(target_before[pick].mean()),
-            float(reward_before[pick].mean()), float(last_reward[pick].mean())))
+            float(reward_before[pick].mean()), float(last_reward[pick].mean()),
+            float(value_after[pick].mean()),
+            float(uniform_rate[pick].mean()), float(weighted_rate[pick].mean())))
     return rows

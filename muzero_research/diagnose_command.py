@@ -162,10 +162,16 @@ def _ending_lines(runs: list[RunDiagnostics]) -> list[str]:
     lines = ["", "## Endings", "",
              "Every stored game of each run's replay, by how it ended. At o_T the value target is "
              "0 (the bootstrap for a game cut by the time limit); at o_{T-1} it is the last reward "
-             "r_{T-1} (plus the discounted bootstrap). Predicted / target, means over each run's "
-             "games, then over its label's runs.", "",
-             "| label | ending | runs | games | value at o_T | value at o_{T-1} | reward r_{T-1} |",
-             "| --- | --- | --- | --- | --- | --- | --- |"]
+             "r_{T-1} (plus the discounted bootstrap); after a_{T-1}, in the model's own state "
+             "g(h(o_{T-1}), a_{T-1}) that the search reads, the target is o_T's. Predicted / "
+             "target, means over each run's games, then over its label's runs. Windows from "
+             "o_{T-1}: how often a window starts there against uniform draws (N P, P its "
+             "priority share of the replay), then what the importance weights leave of it "
+             "((N P)^(1 - beta)); 1 = as often as any position.",
+             "",
+             "| label | ending | runs | games | value at o_T | value at o_{T-1} | reward r_{T-1} | "
+             "value after a_{T-1} (dynamics) | windows from o_{T-1}: drawn, weighted |",
+             "| --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for label in dict.fromkeys(r.label for r in runs):
         of_label = [r for r in runs if r.label == label and r.endings]
         for ending in dict.fromkeys(e["ending"] for r in of_label for e in r.endings):
@@ -174,7 +180,9 @@ def _ending_lines(runs: list[RunDiagnostics]) -> list[str]:
             lines.append(f"| {label} | {ending} | {len(found)} | {sum(e['games'] for e in found)} | "
                          f"{mean['value_at_end']:.1f} / {mean['value_target_at_end']:.1f} | "
                          f"{mean['value_before']:.1f} / {mean['value_target_before']:.1f} | "
-                         f"{mean['reward_before']:.1f} / {mean['reward_target_before']:.1f} |")
+                         f"{mean['reward_before']:.1f} / {mean['reward_target_before']:.1f} | "
+                         f"{mean['value_after']:.1f} / {mean['value_target_at_end']:.1f} | "
+                         f"{mean['starts_before']:.2f}x, {mean['weight_before']:.2f}x |")
     return lines
 
 

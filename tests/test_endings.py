@@ -15,7 +15,7 @@ from cli_helpers import muzero
 from muzero_core.config import load_config
 from muzero_core.endings import ending_of, ending_predictions
 from muzero_core.game import GameRecord
-from muzero_core.networks import MuZeroNetwork, NetworkShape
+from muzero_core.networks import MuZeroNetwork, NetworkShape, scale_state
 from muzero_core.replay_buffer import ReplayBuffer
 from muzero_core.support import support_to_scalar
 
@@ -65,6 +65,13 @@ def test_targets_and_predictions_at_the_end_of_each_stored_game() -> None:
         by_hand = support_to_scalar(network.predict(network.represent(ends))[1],
                                     network.shape.value_support_size)
     assert crashed.value_at_end == pytest.approx(float(by_hand.mean()), rel=1e-5, abs=1e-4)
+    # after the last action, in the model's own state: v(g(h(o_{T-1}), a_{T-1}))
+    with torch.no_grad():
+        befores = torch.as_tensor(np.stack([games[0].observations[-2], games[2].observations[-2]]))
+        last_actions = torch.as_tensor([int(games[0].actions[-1]), int(games[2].actions[-1])])
+        after = scale_state(network.dynamics_unscaled(network.represent(befores), last_actions))
+        after_by_hand = support_to_scalar(network.predict(after)[1], network.shape.value_support_size)
+    assert crashed.value_after == pytest.approx(float(after_by_hand.mean()), rel=1e-5, abs=1e-4)
 
 
 @pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier
@@ -85,3 +92,29 @@ def test_diagnose_writes_the_endings_of_a_trained_run(tmp_path: Path) -> None:
     assert fell and float(fell[0]["reward_target_before"]) == 1.0
     assert float(fell[0]["value_target_at_end"]) == 0.0
     assert "## Endings" in (run / "diagnostics" / "diagnostics.md").read_text()
+
+
+def test_how_often_windows_start_one_decision_before_the_end() -> None:
+    """Equal priorities: o_{T-1} starts windows as often as any position (1x, weighted 1x); a
+    last position whose priority^alpha is 4x the others' is drawn 4 N / (total) times as often,
+    and the importance weights leave (that)^(1 - beta) of it."""
+    config = load_config("lunarlander")
+    rng = np.random.default_rng(5)
+    replay = ReplayBuffer.from_config(config, 8, 4)
+    for g in (game(rng, 12, -100.0, True), game(rng, 9, 110.0, True), game(rng, 15, -98.0, True)):
+        replay.add_game(g)
+    ids = np.concatenate([replay.game_position_ids(gid) for gid in replay.games])
+    replay.update_priorities(ids, np.ones(len(ids)))
+    network = MuZeroNetwork(NetworkShape.from_config(config, 8, 4)).eval()
+    rows = {r.ending: r for r in ending_predictions(network, replay.state_arrays(), config)}
+    assert rows["crashed"].starts_before == pytest.approx(1.0)
+    assert rows["crashed"].weight_before == pytest.approx(1.0)
+    # the crashes' o_{T-1} (the last position of games 0 and 2) at 4x the others' priority^alpha
+    last = np.array([replay.game_position_ids(gid)[-1] for gid in list(replay.games)[::2]])
+    replay.update_priorities(last, np.full(2, 4.0 ** (1 / config.priority_alpha)))
+    n = replay.num_positions
+    rate = 4 * n / (n - 2 + 2 * 4)
+    rows = {r.ending: r for r in ending_predictions(network, replay.state_arrays(), config)}
+    assert rows["crashed"].starts_before == pytest.approx(rate, rel=1e-4)
+    assert rows["crashed"].weight_before == pytest.approx(rate ** (1 - config.priority_beta), rel=1e-4)
+    assert rows["landed"].starts_before == pytest.approx(n / (n - 2 + 2 * 4), rel=1e-4)
