@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import multiprocessing as mp
 import os
+import signal
 import statistics
 import subprocess
 import tempfile
@@ -51,6 +52,7 @@ from muzero_core.game import GameRecord
 from muzero_core.networks import NetworkShape
 from services.launcher import service_command
 from services.runtime.local_redis import LocalRedis
+from services.runtime.parent_death import die_with_parent
 from services.runtime.ports import free_port
 from services.runtime.system_view import check_health, parse_metrics
 from services.wire import muzero_pb2 as pb
@@ -148,7 +150,9 @@ class Service:
         self.grpc_port, self.metrics_port = free_port(), free_port()
         command = service_command(kind, "cartpole", overrides, self.grpc_port, self.metrics_port, extra)
         self.log = open(directory / f"{name or kind}.log", "wb")
-        self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT)
+        # a killed or interrupted bench takes its services with it (else they serve on, orphaned)
+        self.process = subprocess.Popen(command, stdout=self.log, stderr=subprocess.STDOUT,
+                                        preexec_fn=die_with_parent(signal.SIGTERM))
         self.kind = kind
 
     @property
