@@ -9,7 +9,13 @@ import pytest
 
 from muzero_core.config import load_config
 from muzero_core.networks import NetworkShape
-from muzero_research.scripts.ending_probe import decisions, predicted_rewards, same_as_last, train_probe
+from muzero_research.scripts.ending_probe import (
+    decisions,
+    neighbour_rewards,
+    predicted_rewards,
+    same_as_last,
+    train_probe,
+)
 
 
 def test_the_observations_that_repeat_the_last_decisions() -> None:
@@ -40,3 +46,12 @@ def test_the_probe_learns_a_reward_its_inputs_determine() -> None:
     test = rng.normal(size=(200, 8)).astype(np.float32)
     assert predicted_rewards(network, test, np.full(200, 2)).mean() == pytest.approx(40.0, abs=4.0)
     assert abs(predicted_rewards(network, test, np.zeros(200, np.int64)).mean()) < 2.0
+
+
+def test_the_nearest_stored_decisions_leave_the_query_out() -> None:
+    obs = np.zeros((6, 2), np.float32)
+    obs[:, 0] = [0.0, 0.1, 0.2, 5.0, 5.1, 9.0]
+    rows = np.arange(6)
+    near = neighbour_rewards(obs, rows, np.array([0, 4]), k=2)
+    assert near[0].tolist() == [1, 2]  # not row 0 itself
+    assert near[1].tolist() == [3, 5]  # 0.1 and 3.9 away; row 2 is 4.9 away

@@ -15,7 +15,9 @@ there to learn (the state, or a decision's frames, hide it).
 Prints one JSON object: per ending, the held-out games, the mean target reward of their last
 decisions, the probe's and the run's mean prediction, both mean absolute errors, and how many
 earlier decisions of the same game had the last decision's observation (median, and the games
-with any); and the same over all other held-out decisions.
+with any), and of the 20 stored decisions nearest to each last one (standardised observations),
+the share that ended a game the same way and their mean reward (what a model-free estimate of
+the last reward gives); and the first numbers over all other held-out decisions.
 """
 
 from __future__ import annotations
@@ -38,6 +40,7 @@ from muzero_core.support import scalar_to_support, support_to_scalar
 
 HELD_OUT = 0.2  # of the stored games
 SAME = 1e-4  # observations closer than this in every coordinate count as the same
+NEIGHBOURS = 20  # stored decisions nearest to a last one, in standardised observation space
 
 
 def same_as_last(obs: np.ndarray, first: int, last: int) -> int:
@@ -57,6 +60,24 @@ def decisions(arrays: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray, np
     rows = np.concatenate([np.arange(f, f + n) for f, n in zip(first, length)])
     game_of = np.repeat(np.arange(len(meta)), length)
     return rows, game_of, first + length - 1
+
+
+@torch.no_grad()
+def neighbour_rewards(obs: np.ndarray, rows: np.ndarray, queries: np.ndarray,
+                      k: int = NEIGHBOURS) -> np.ndarray:
+    """[queries, k]: the rows of the k stored decisions nearest to each query row (itself left
+    out), Euclidean on observations standardised over `rows`: a model-free view of what else
+    happened where the last decision was taken."""
+    x = torch.as_tensor(obs[rows], dtype=torch.float32)
+    mean, std = x.mean(0), x.std(0) + 1e-6
+    z = (x - mean) / std
+    out = np.empty((len(queries), k), np.int64)
+    for start in range(0, len(queries), 256):  # a few hundred x N distances at a time
+        part = queries[start:start + 256]
+        d = torch.cdist((torch.as_tensor(obs[part], dtype=torch.float32) - mean) / std, z)
+        d[torch.arange(len(part)), torch.as_tensor(np.searchsorted(rows, part))] = float("inf")
+        out[start:start + len(part)] = rows[d.topk(k, largest=False).indices.numpy()]
+    return out
 
 
 @torch.no_grad()
@@ -129,9 +150,14 @@ def probe(run_dir: Path, steps: int, seed: int) -> dict[str, Any]:
     for name in dict.fromkeys(endings[test_last]):
         games_of = test_last[endings[test_last] == name]
         same = np.array([same_as_last(obs, int(first[g]), int(last[g])) for g in games_of])
+        near = neighbour_rewards(obs, rows, last[games_of])
+        ends_alike = np.isin(near, last[endings == name])
         out["by_ending"].append({**row(name, last[games_of], int(len(games_of))),
                                  "same_observation_before": {"median": float(np.median(same)),
-                                                             "games_with_any": int((same > 0).sum())}})
+                                                             "games_with_any": int((same > 0).sum())},
+                                 "neighbours": {"k": NEIGHBOURS,
+                                                "share_ending_so": round(float(ends_alike.mean()), 3),
+                                                "mean_reward": round(float(reward[near].mean()), 2)}})
     out["other_decisions"] = row("every other decision", middle, None)
     return out
 
