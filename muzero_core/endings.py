@@ -20,13 +20,14 @@ import torch
 from muzero_core.config import MuZeroConfig
 from muzero_core.loss import unroll
 from muzero_core.networks import MuZeroNetwork
-from muzero_core.support import support_to_scalar
+from muzero_core.support import support_mean, support_to_scalar
 
 # LunarLander's last reward of a landing or a crash includes +100 or -100; shaping adds at most
 # a few tens around it (with the action repeat, a decision sums 4 frames)
 LUNARLANDER_OUTCOME_REWARD = 50.0
 FIELDS = ("value_at_end", "value_target_at_end", "value_before", "value_target_before",
-          "reward_before", "reward_target_before", "value_after", "starts_before", "weight_before")
+          "reward_before", "reward_target_before", "value_after", "value_before_mean",
+          "reward_before_mean", "starts_before", "weight_before")
 
 
 @dataclass(frozen=True)
@@ -44,6 +45,11 @@ class EndingRow:
     # v(g(h(o_{T-1}), a_{T-1})): the value the search reads after the last action, the model's
     # own state for o_T; its target is value_target_at_end (0 where the episode ended)
     value_after: float
+    # the same two heads at o_{T-1} read as the mean of their distribution in the original space
+    # (support_mean), not h^-1 of the mean bin as everywhere else: how much of the miss is the
+    # read-out pulling a spread belief towards 0
+    value_before_mean: float
+    reward_before_mean: float
     # how often a window starts at o_{T-1} (the only windows that train v(h(o_{T-1})) and the
     # reward of its step from h itself), against drawing positions uniformly: N P(T-1), with P
     # the replay's priority^alpha over their sum, N the stored positions; and what the
@@ -96,9 +102,12 @@ def ending_predictions(network: MuZeroNetwork, arrays: dict[str, np.ndarray],
     obs_end = torch.as_tensor(arrays["obs"][last_row], dtype=torch.float32)
     actions = torch.as_tensor(arrays["action"][before], dtype=torch.int64)
     states, reward_logits = unroll(network, obs_before[:, None], actions[:, None])
-    value_before = support_to_scalar(network.predict(states[:, 0])[1], shape.value_support_size).numpy()
+    value_logits = network.predict(states[:, 0])[1]
+    value_before = support_to_scalar(value_logits, shape.value_support_size).numpy()
+    value_before_mean = support_mean(value_logits, shape.value_support_size).numpy()
     value_after = support_to_scalar(network.predict(states[:, 1])[1], shape.value_support_size).numpy()
     reward_before = support_to_scalar(reward_logits[:, 0], shape.reward_support_size).numpy()
+    reward_before_mean = support_mean(reward_logits[:, 0], shape.reward_support_size).numpy()
     value_end = support_to_scalar(network.predict(network.represent(obs_end))[1],
                                   shape.value_support_size).numpy()
 
@@ -112,5 +121,6 @@ def ending_predictions(network: MuZeroNetwork, arrays: dict[str, np.ndarray],
             float(value_before[pick].mean()), float(target_before[pick].mean()),
             float(reward_before[pick].mean()), float(last_reward[pick].mean()),
             float(value_after[pick].mean()),
+            float(value_before_mean[pick].mean()), float(reward_before_mean[pick].mean()),
             float(uniform_rate[pick].mean()), float(weighted_rate[pick].mean())))
     return rows

@@ -7,7 +7,7 @@ import torch
 
 from muzero_core.value_scaling import EPS, transform
 
-__all__ = ["EPS", "transform", "scalar_to_support", "support_to_scalar"]
+__all__ = ["EPS", "transform", "scalar_to_support", "support_to_scalar", "support_mean"]
 
 
 def scalar_to_support(x: torch.Tensor, size: int) -> torch.Tensor:
@@ -30,6 +30,17 @@ def support_to_scalar(logits: torch.Tensor, size: int) -> torch.Tensor:
     bins = torch.arange(-size, size + 1, dtype=logits.dtype, device=logits.device)
     y = (torch.softmax(logits, dim=-1) * bins).sum(-1)
     return torch.sign(y) * (_inverse_root(y.abs()) ** 2 - 1)
+
+
+def support_mean(logits: torch.Tensor, size: int) -> torch.Tensor:
+    """The mean of softmax(logits) in the original space, sum_i p_i h^-1(i): not
+    `support_to_scalar`'s h^-1(sum_i p_i i), which pulls a spread belief towards 0 (h^-1 is
+    convex for positive values: 80 % on 0 and 20 % on -100 reads -7 there, -20 here). A two-hot
+    target reads back as the chord between its two bins instead of x: 1.24 for 1 (bins 0 and 1
+    are 0 and ~3 apart), 100.12 for 100. Diagnostics only so far (`muzero diagnose`'s Endings)."""
+    bins = torch.arange(-size, size + 1, dtype=logits.dtype, device=logits.device)
+    decoded = torch.sign(bins) * (_inverse_root(bins.abs()) ** 2 - 1)
+    return (torch.softmax(logits, dim=-1) * decoded).sum(-1)
 
 
 def _inverse_root(y: torch.Tensor) -> torch.Tensor:

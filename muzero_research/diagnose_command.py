@@ -167,7 +167,9 @@ def _ending_lines(runs: list[RunDiagnostics]) -> list[str]:
              "target, means over each run's games, then over its label's runs. Windows from "
              "o_{T-1}: how often a window starts there against uniform draws (N P, P its "
              "priority share of the replay), then what the importance weights leave of it "
-             "((N P)^(1 - beta)); 1 = as often as any position.",
+             "((N P)^(1 - beta)); 1 = as often as any position. In brackets: the same head at "
+             "o_{T-1} read as the mean of its distribution in the original space rather than "
+             "h^-1 of its mean bin (muzero_core/support.py: support_mean).",
              "",
              "| label | ending | runs | games | value at o_T | value at o_{T-1} | reward r_{T-1} | "
              "value after a_{T-1} (dynamics) | windows from o_{T-1}: drawn, weighted |",
@@ -179,8 +181,10 @@ def _ending_lines(runs: list[RunDiagnostics]) -> list[str]:
             mean = {name: sum(e[name] for e in found) / len(found) for name in FIELDS}
             lines.append(f"| {label} | {ending} | {len(found)} | {sum(e['games'] for e in found)} | "
                          f"{mean['value_at_end']:.1f} / {mean['value_target_at_end']:.1f} | "
-                         f"{mean['value_before']:.1f} / {mean['value_target_before']:.1f} | "
-                         f"{mean['reward_before']:.1f} / {mean['reward_target_before']:.1f} | "
+                         f"{mean['value_before']:.1f} ({mean['value_before_mean']:.1f}) / "
+                         f"{mean['value_target_before']:.1f} | "
+                         f"{mean['reward_before']:.1f} ({mean['reward_before_mean']:.1f}) / "
+                         f"{mean['reward_target_before']:.1f} | "
                          f"{mean['value_after']:.1f} / {mean['value_target_at_end']:.1f} | "
                          f"{mean['starts_before']:.2f}x, {mean['weight_before']:.2f}x |")
     return lines

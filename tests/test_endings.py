@@ -17,7 +17,7 @@ from muzero_core.endings import ending_of, ending_predictions
 from muzero_core.game import GameRecord
 from muzero_core.networks import MuZeroNetwork, NetworkShape, scale_state
 from muzero_core.replay_buffer import ReplayBuffer
-from muzero_core.support import support_to_scalar
+from muzero_core.support import support_mean, support_to_scalar
 
 
 def game(rng: np.random.Generator, length: int, last_reward: float, terminated: bool,
@@ -72,6 +72,11 @@ def test_targets_and_predictions_at_the_end_of_each_stored_game() -> None:
         after = scale_state(network.dynamics_unscaled(network.represent(befores), last_actions))
         after_by_hand = support_to_scalar(network.predict(after)[1], network.shape.value_support_size)
     assert crashed.value_after == pytest.approx(float(after_by_hand.mean()), rel=1e-5, abs=1e-4)
+    # the reward of the last step read as the mean of its distribution in the original space
+    with torch.no_grad():
+        logits = network.reward(network.dynamics_unscaled(network.represent(befores), last_actions))
+        mean_by_hand = support_mean(logits, network.shape.reward_support_size)
+    assert crashed.reward_before_mean == pytest.approx(float(mean_by_hand.mean()), rel=1e-5, abs=1e-4)
 
 
 @pytest.mark.slow  # processes for tens of seconds: the full suite, not the everyday tier

@@ -3,9 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import torch
 
-from muzero_core.support import scalar_to_support, support_to_scalar, transform
+from muzero_core.support import scalar_to_support, support_mean, support_to_scalar, transform
 
 
 def test_two_hot_round_trip() -> None:
@@ -27,3 +28,16 @@ def test_cartpole_returns_fit_the_preset_support(cartpole_config) -> None:
     clipped = support_to_scalar(torch.log(scalar_to_support(torch.tensor([333.0]), 10)
                                           .clamp_min(1e-12)), 10)
     assert float(clipped[0]) < 130  # the defect the preset avoids
+
+
+def test_the_mean_in_the_original_space_is_not_pulled_towards_zero() -> None:
+    """A belief of 80 % on 0 and 20 % on -100: h^-1 of the mean bin reads -7, the mean of the
+    decoded bins -20 (0.2 x the -100.12 that -100's two bins read back as)."""
+    targets = scalar_to_support(torch.tensor([0.0, -100.0]), 10)
+    logits = torch.log((0.8 * targets[0] + 0.2 * targets[1]).clamp_min(1e-12))
+    assert support_to_scalar(logits, 10).item() == pytest.approx(-6.97, abs=0.01)
+    assert support_mean(logits, 10).item() == pytest.approx(-20.02, abs=0.01)
+    # a point target: the chord between its two bins (h^-1(1) ~ 3 apart near 0)
+    point = torch.log(scalar_to_support(torch.tensor([1.0, 100.0]), 10).clamp_min(1e-12))
+    assert support_mean(point, 10).tolist() == pytest.approx([1.2407, 100.1199], abs=1e-3)
+    assert support_to_scalar(point, 10).tolist() == pytest.approx([1.0, 100.0], abs=1e-3)
