@@ -31,8 +31,8 @@ target_network_interval: 100
 max_grad_norm: 0.0
 weights_average_decay: 0.0
 device: auto
-reconstruction_weight: 1.0
-consistency_weight: 1.0
+reconstruction_weight: 0.0
+consistency_weight: 0.0
 pretrain_steps: 0
 replay_buffer_size: 2000
 replay_max_positions: 0
@@ -50,5 +50,17 @@ eval_episodes: 8
 eval_simulations: 0
 reference_eval_interval: 0
 checkpoint_interval: 1000
-seed: 2006
+seed: 2008
 deterministic: true
+run_info:
+  seed: 2008
+  started: 2026-12-24T23:14:01+0000
+  commit: f0dcecd6eb4275e367dec4436a0e9619e483c562
+  python: 3.11.7
+  cpus: 2
+  versions:
+    muzero-ssl: 0.1.0
+    torch: 2.13.0+cpu
+    numpy: 2.4.6
+    numba: 0.68.1
+    gymnasium: 1.4.0
