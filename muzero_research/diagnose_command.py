@@ -84,15 +84,13 @@ def _reused_run(run_dir: Path, label: str | None, earlier: EarlierRun) -> RunDia
     return RunDiagnostics(run_dir, label or earlier.label, config, step, earlier.rows)
 
 
-def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | None,
-                 seed: int) -> RunDiagnostics:
+def load_trained_run(run_dir: Path):
+    """(config, learner state, replay arrays, acting network) of a run's newest checkpoint that
+    holds its replay buffer; the one loader of `muzero diagnose` and the endings probe."""
     from muzero_cli.embedded_trainer import load_run_config
     from muzero_core.checkpoint import load_latest
-    from muzero_core.diagnostics import replay_for_horizon, sample_windows, unroll_errors
-    from muzero_core.endings import ending_predictions
     from muzero_core.learner import load_acting_network
     from muzero_core.networks import NetworkShape
-    from muzero_research.experiments.grid import paper_label
 
     if not (run_dir / "config.yaml").is_file():
         raise ConfigError(f"{run_dir}: no config.yaml there (not a run directory)")
@@ -102,7 +100,16 @@ def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | 
         raise NoCheckpoint(f"{run_dir}: no checkpoint with a stored replay buffer in checkpoints/")
     state, arrays = found
     shape = NetworkShape.from_config(config, arrays["obs"].shape[1], arrays["policy"].shape[1])
-    network = load_acting_network(state["learner"], shape)
+    return config, state, arrays, load_acting_network(state["learner"], shape)
+
+
+def diagnose_run(run_dir: Path, label: str | None, samples: int, horizon: int | None,
+                 seed: int) -> RunDiagnostics:
+    from muzero_core.diagnostics import replay_for_horizon, sample_windows, unroll_errors
+    from muzero_core.endings import ending_predictions
+    from muzero_research.experiments.grid import paper_label
+
+    config, state, arrays, network = load_trained_run(run_dir)
     replay = replay_for_horizon(arrays, config, horizon or 3 * config.unroll_steps)
     batch = sample_windows(replay, samples, seed)
     rows = unroll_errors(network, batch, config.unroll_steps, seed)

@@ -31,10 +31,8 @@ import numpy as np
 import torch
 import torch.nn.functional as F
 
-from muzero_core.checkpoint import load_latest
-from muzero_core.config import MuZeroConfig
+from muzero_core.config import ConfigError, MuZeroConfig
 from muzero_core.endings import ending_of
-from muzero_core.learner import load_acting_network
 from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.support import scalar_to_support, support_to_scalar
 
@@ -110,15 +108,10 @@ def train_probe(shape: NetworkShape, config: MuZeroConfig, obs: np.ndarray, acti
 
 
 def probe(run_dir: Path, steps: int, seed: int) -> dict[str, Any]:
-    from muzero_cli.embedded_trainer import load_run_config
+    from muzero_research.diagnose_command import load_trained_run
 
-    config = load_run_config(run_dir)
-    found = load_latest(run_dir / "checkpoints")
-    if found is None or found[1] is None:
-        raise SystemExit(f"{run_dir}: no checkpoint with a stored replay buffer in checkpoints/")
-    state, arrays = found
-    shape = NetworkShape.from_config(config, arrays["obs"].shape[1], arrays["policy"].shape[1])
-    trained = load_acting_network(state["learner"], shape)
+    config, state, arrays, trained = load_trained_run(run_dir)
+    shape = trained.shape
     rows, game_of, last = decisions(arrays)
     games = len(arrays["meta"])
     held = np.random.default_rng(seed).random(games) < HELD_OUT
@@ -168,7 +161,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--steps", type=int, default=3000, help="the probe's optimiser steps")
     parser.add_argument("--seed", type=int, default=0, help="held-out games and the probe's init")
     args = parser.parse_args(argv)
-    print(json.dumps(probe(args.run_dir, args.steps, args.seed), indent=1))
+    try:
+        out = probe(args.run_dir, args.steps, args.seed)
+    except ConfigError as exc:  # no run there, or no checkpoint with its replay
+        raise SystemExit(str(exc)) from None
+    print(json.dumps(out, indent=1))
     return 0
 
 
