@@ -20,6 +20,9 @@ import yaml
 
 from muzero_core.value_scaling import transform
 
+# the support's two ways (muzero_core/support.py; that module imports torch, this one must not)
+SUPPORT_SPACES = ("transformed", "value")
+
 PRESETS = ("cartpole", "lunarlander", "paper-lunarlander")
 # env_variant: the environment it changes (muzero_core/reference_lunarlander.py builds it)
 ENV_VARIANTS = {"reference-deterministic": "LunarLander-v3"}
@@ -73,6 +76,13 @@ class MuZeroConfig:
     reward_support_size: int = key(5, "agent", "bins per side of the categorical reward (transformed space)")
     value_support_size: int = key(20, "agent", "bins per side of the categorical value (transformed space)")
     max_abs_return: float = key(334.0, "agent", "largest |value| the value support must represent")
+    # how the reward and value heads are written and read (muzero_core/support.py): MuZero's
+    # h^-1 of the mean bin pulls a spread belief towards 0, e.g. a 20 % crash risk of -100 reads
+    # -7 (docs/results/lunarlander-fair/endings.md); "value" reads the distribution's mean
+    support_space: str = key(
+        "transformed", "agent",
+        "transformed (MuZero: two-hot in h-space, h^-1 of the mean bin) or value (two-hot "
+        "between the bins' values, their mean)")
     # Search
     num_simulations: int = key(50, "agent", "MCTS simulations per move (acting and reanalysis)")
     discount: float = key(0.997, "agent", "discount per decision")
@@ -278,6 +288,8 @@ def _validate(c: MuZeroConfig) -> None:
     _check(c.env_variant == "" or c.env_id == ENV_VARIANTS.get(c.env_variant), "env_variant",
            f"{c.env_variant!r} is a variant of {ENV_VARIANTS.get(c.env_variant)}, not of {c.env_id!r}"
            f" (set env_id: {ENV_VARIANTS.get(c.env_variant)})")
+    _check(c.support_space in SUPPORT_SPACES, "support_space",
+           f"unknown {c.support_space!r} (known: {', '.join(map(repr, SUPPORT_SPACES))})")
     _check(c.reanalyze_targets in REANALYZE_TARGETS, "reanalyze_targets",
            f"unknown {c.reanalyze_targets!r} (known: {', '.join(map(repr, REANALYZE_TARGETS))})")
     temps = c.visit_softmax_temperatures

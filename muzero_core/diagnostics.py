@@ -63,9 +63,9 @@ def unroll_errors(network: MuZeroNetwork, batch: Batch, trained_unroll: int, see
     states, reward_logits = unroll(network, obs, t["actions"])  # s^k_t, [B, H+1, S]
     # h(o_{t+k}), [B, H+1, S], one k at a time as s^0_t = h(o_t) was: k = 0 matches bit for bit
     fresh = torch.stack([network.represent(obs[:, k]) for k in range(obs.shape[1])], dim=1)
-    values = support_to_scalar(network.predict(states)[1], shape.value_support_size)
-    fresh_values = support_to_scalar(network.predict(fresh)[1], shape.value_support_size)
-    rewards = support_to_scalar(reward_logits, shape.reward_support_size)
+    values = support_to_scalar(network.predict(states)[1], shape.value_support_size, shape.support_space)
+    fresh_values = support_to_scalar(network.predict(fresh)[1], shape.value_support_size, shape.support_space)
+    rewards = support_to_scalar(reward_logits, shape.reward_support_size, shape.support_space)
     reconstructed = network.reconstruction(states)
     fresh_reconstructed = network.reconstruction(fresh)
     generator = torch.Generator().manual_seed(seed)

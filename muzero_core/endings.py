@@ -46,8 +46,8 @@ class EndingRow:
     # own state for o_T; its target is value_target_at_end (0 where the episode ended)
     value_after: float
     # the same two heads at o_{T-1} read as the mean of their distribution in the original space
-    # (support_mean), not h^-1 of the mean bin as everywhere else: how much of the miss is the
-    # read-out pulling a spread belief towards 0
+    # (support_mean), whatever the run's support_space: with "transformed" how much of the miss
+    # is the read-out pulling a spread belief towards 0; with "value" the same as the above
     value_before_mean: float
     reward_before_mean: float
     # how often a window starts at o_{T-1} (the only windows that train v(h(o_{T-1})) and the
@@ -98,18 +98,20 @@ def ending_predictions(network: MuZeroNetwork, arrays: dict[str, np.ndarray],
     weighted_rate = uniform_rate ** (1.0 - config.priority_beta)
 
     shape = network.shape
+    space = shape.support_space
     obs_before = torch.as_tensor(arrays["obs"][before], dtype=torch.float32)
     obs_end = torch.as_tensor(arrays["obs"][last_row], dtype=torch.float32)
     actions = torch.as_tensor(arrays["action"][before], dtype=torch.int64)
     states, reward_logits = unroll(network, obs_before[:, None], actions[:, None])
     value_logits = network.predict(states[:, 0])[1]
-    value_before = support_to_scalar(value_logits, shape.value_support_size).numpy()
+    value_before = support_to_scalar(value_logits, shape.value_support_size, space).numpy()
     value_before_mean = support_mean(value_logits, shape.value_support_size).numpy()
-    value_after = support_to_scalar(network.predict(states[:, 1])[1], shape.value_support_size).numpy()
-    reward_before = support_to_scalar(reward_logits[:, 0], shape.reward_support_size).numpy()
+    value_after = support_to_scalar(network.predict(states[:, 1])[1], shape.value_support_size,
+                                    space).numpy()
+    reward_before = support_to_scalar(reward_logits[:, 0], shape.reward_support_size, space).numpy()
     reward_before_mean = support_mean(reward_logits[:, 0], shape.reward_support_size).numpy()
     value_end = support_to_scalar(network.predict(network.represent(obs_end))[1],
-                                  shape.value_support_size).numpy()
+                                  shape.value_support_size, space).numpy()
 
     endings = [ending_of(config, bool(t), float(r)) for t, r in zip(terminated, last_reward)]
     rows = []

@@ -12,6 +12,7 @@ import numba as nb
 import numpy as np
 
 from muzero_core.networks import MuZeroNetwork
+from muzero_core.support import bin_values
 from muzero_core.value_scaling import EPS
 
 JIT = {"cache": True, "nogil": True, "fastmath": True, "error_model": "numpy"}
@@ -32,6 +33,11 @@ class InferenceWeights(NamedTuple):
     policy_b: tuple[np.ndarray, ...]
     reward_support_size: int
     value_support_size: int
+    # support_space "value": each head's scalar is its mean over these bin values h^-1(i);
+    # otherwise h^-1 of its mean bin (muzero_core/support.py)
+    value_space: bool
+    reward_bin_values: np.ndarray
+    value_bin_values: np.ndarray
 
 
 def export_weights(network: MuZeroNetwork) -> InferenceWeights:
@@ -44,8 +50,12 @@ def export_weights(network: MuZeroNetwork) -> InferenceWeights:
         # biases (contiguous already, unlike the transposed weights) would follow the training
         parts[f"{name}_b"] = tuple(
             np.array(m.bias.detach().cpu().numpy(), dtype=np.float32, copy=True) for m in linears)
-    return InferenceWeights(**parts, reward_support_size=network.shape.reward_support_size,
-                            value_support_size=network.shape.value_support_size)
+    shape = network.shape
+    return InferenceWeights(**parts, reward_support_size=shape.reward_support_size,
+                            value_support_size=shape.value_support_size,
+                            value_space=shape.support_space == "value",
+                            reward_bin_values=bin_values(shape.reward_support_size).numpy(),
+                            value_bin_values=bin_values(shape.value_support_size).numpy())
 
 
 @nb.njit(**JIT)
@@ -86,7 +96,10 @@ def _scale_states(s: np.ndarray) -> None:
 
 
 @nb.njit(**JIT)
-def support_to_scalar(logits: np.ndarray, size: int) -> np.ndarray:
+def support_to_scalar(logits: np.ndarray, size: int, value_space: bool,
+                      values: np.ndarray) -> np.ndarray:
+    """support.py's support_to_scalar: h^-1 of the mean bin, or with value_space the mean over
+    the bins' values."""
     out = np.empty(logits.shape[0], dtype=np.float32)
     for r in range(logits.shape[0]):
         top = logits[r].max()
@@ -95,8 +108,11 @@ def support_to_scalar(logits: np.ndarray, size: int) -> np.ndarray:
         for j in range(logits.shape[1]):
             e = np.exp(logits[r, j] - top)
             total += e
-            expectation += e * (j - size)
+            expectation += e * (values[j] if value_space else j - size)
         y = expectation / total
+        if value_space:
+            out[r] = y
+            continue
         c = abs(y) + 1 + EPS  # h^-1 as in support.py, without the cancelling subtraction
         a = 2 * c / (np.sqrt(1 + 4 * EPS * c) + 1)
         out[r] = np.sign(y) * (a * a - 1)
@@ -120,7 +136,8 @@ def _softmax_rows(logits: np.ndarray) -> np.ndarray:
 @nb.njit(**JIT)
 def _predict(w: InferenceWeights, states: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     priors = _softmax_rows(mlp_forward(states, w.policy_w, w.policy_b))
-    values = support_to_scalar(mlp_forward(states, w.value_w, w.value_b), w.value_support_size)
+    values = support_to_scalar(mlp_forward(states, w.value_w, w.value_b), w.value_support_size,
+                               w.value_space, w.value_bin_values)
     return priors, values
 
 
@@ -162,7 +179,8 @@ def recurrent_inference(w: InferenceWeights, states: np.ndarray, actions: np.nda
     last = len(w.dynamics_w) - 1
     for layer in range(1, len(w.dynamics_w)):
         h = _dense(h, w.dynamics_w[layer], w.dynamics_b[layer], layer < last)
-    rewards = support_to_scalar(mlp_forward(h, w.reward_w, w.reward_b), w.reward_support_size)
+    rewards = support_to_scalar(mlp_forward(h, w.reward_w, w.reward_b), w.reward_support_size,
+                                w.value_space, w.reward_bin_values)
     next_states = h  # scaled in place: the reward head read the unscaled state
     _scale_states(next_states)
     priors, values = _predict(w, next_states)

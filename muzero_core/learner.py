@@ -143,7 +143,8 @@ class Learner:
         with torch.no_grad():
             obs = torch.from_numpy(np.ascontiguousarray(observations.reshape(b * k1, -1))).to(self.device)
             logits = self._target.value(self._target.represent(obs))
-            values = support_to_scalar(logits, self.network.shape.value_support_size)
+            shape = self.network.shape
+            values = support_to_scalar(logits, shape.value_support_size, shape.support_space)
         values = values.cpu().numpy().reshape(b, k1)
         return batch._replace(target_values=(batch.target_values + discounts * values)
                               .astype(np.float32))

@@ -79,11 +79,13 @@ def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights
 
     if not pretraining:
         policy_logits, value_logits = network.predict(states)
-        value_target = scalar_to_support(batch["target_values"], shape.value_support_size)
+        value_target = scalar_to_support(batch["target_values"], shape.value_support_size,
+                                         shape.support_space)
         per_step["value"] = -(value_target * F.log_softmax(value_logits, -1)).sum(-1) * target_mask
         per_step["policy"] = -(batch["target_policies"] * F.log_softmax(policy_logits, -1)).sum(-1) \
             * policy_mask
-        reward_target = scalar_to_support(batch["target_rewards"][:, 1:], shape.reward_support_size)
+        reward_target = scalar_to_support(batch["target_rewards"][:, 1:], shape.reward_support_size,
+                                          shape.support_space)
         reward = -(reward_target * F.log_softmax(reward_logits, -1)).sum(-1) * target_mask[:, 1:]
         per_step["reward"] = F.pad(reward, (1, 0))
     if weights.reconstruction > 0:
@@ -113,6 +115,6 @@ def compute_loss(network: MuZeroNetwork, batch: dict[str, torch.Tensor], weights
     priorities = None
     if not pretraining:
         with torch.no_grad():
-            v0 = support_to_scalar(value_logits[:, 0], shape.value_support_size)
+            v0 = support_to_scalar(value_logits[:, 0], shape.value_support_size, shape.support_space)
             priorities = (v0 - batch["target_values"][:, 0]).abs().cpu().numpy()
     return LossOutput(total, terms, priorities)

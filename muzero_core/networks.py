@@ -23,11 +23,12 @@ class NetworkShape:
     hidden: tuple[int, ...]
     reward_support_size: int
     value_support_size: int
+    support_space: str = "transformed"  # how both heads are written and read (support.py)
 
     @classmethod
     def from_config(cls, config: MuZeroConfig, observation_dim: int, action_count: int) -> NetworkShape:
         return cls(observation_dim, action_count, config.state_dim, tuple(config.hidden),
-                   config.reward_support_size, config.value_support_size)
+                   config.reward_support_size, config.value_support_size, config.support_space)
 
 
 def mlp(sizes: list[int]) -> nn.Sequential:

@@ -196,3 +196,16 @@ def test_a_decision_every_n_frames_is_another_environment_to_the_peers() -> None
     assert differences(every_frame, repeated) == [
         "env_id: here 'LunarLander-v3', peer 'LunarLander-v3/action_repeat=4'"]
     assert both.env_id == "LunarLander-v3/reference-deterministic/action_repeat=4"
+
+
+def test_peers_reading_their_heads_differently_refuse_each_other() -> None:
+    """A network's reward and value outputs mean other numbers under the other support_space:
+    an actor must not search with a learner's weights read the wrong way. A peer older than the
+    field sends none, which reads as MuZero's "transformed"."""
+    muzero = make_fingerprint(load_config("cartpole"), 4, 2)
+    value = make_fingerprint(load_config("cartpole", ["support_space=value"]), 4, 2)
+    assert differences(muzero, value) == ["support_space: here 'transformed', peer 'value'"]
+    older = make_fingerprint(load_config("cartpole"), 4, 2)
+    older.ClearField("support_space")
+    assert differences(muzero, older) == []
+    assert differences(value, older) == ["support_space: here 'value', peer 'transformed'"]

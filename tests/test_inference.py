@@ -12,11 +12,12 @@ from muzero_core.networks import MuZeroNetwork, NetworkShape
 from muzero_core.support import support_to_scalar
 
 
-@pytest.mark.parametrize("hidden", [(16,), (32, 24)])
-def test_compiled_inference_matches_torch(hidden: tuple[int, ...]) -> None:
+@pytest.mark.parametrize(("hidden", "space"), [((16,), "transformed"), ((32, 24), "transformed"),
+                                              ((16,), "value")])
+def test_compiled_inference_matches_torch(hidden: tuple[int, ...], space: str) -> None:
     torch.manual_seed(3)
     shape = NetworkShape(observation_dim=6, action_count=3, state_dim=10, hidden=hidden,
-                         reward_support_size=7, value_support_size=20)
+                         reward_support_size=7, value_support_size=20, support_space=space)
     net = MuZeroNetwork(shape)
     weights = export_weights(net)
     rng = np.random.default_rng(0)
@@ -29,16 +30,19 @@ def test_compiled_inference_matches_torch(hidden: tuple[int, ...]) -> None:
         s = net.represent(torch.from_numpy(obs))
         p, v = net.predict(s)
         s1, reward_logits = dynamics_step(net, s, torch.from_numpy(actions))
-        r1 = support_to_scalar(reward_logits, shape.reward_support_size)
+        r1 = support_to_scalar(reward_logits, shape.reward_support_size, space)
         p1, v1 = net.predict(s1)
     tol = {"rtol": 1e-4, "atol": 1e-4}
+    # the two read-outs differ on these untrained heads: the test tells them apart
+    assert np.abs(support_to_scalar(v, 20, "value").numpy()
+                  - support_to_scalar(v, 20, "transformed").numpy()).max() > 0.1
     np.testing.assert_allclose(states, s.numpy(), **tol)
     np.testing.assert_allclose(priors, torch.softmax(p, -1).numpy(), **tol)
-    np.testing.assert_allclose(values, support_to_scalar(v, 20).numpy(), **tol)
+    np.testing.assert_allclose(values, support_to_scalar(v, 20, space).numpy(), **tol)
     np.testing.assert_allclose(next_states, s1.numpy(), **tol)
     np.testing.assert_allclose(rewards, r1.numpy(), **tol)
     np.testing.assert_allclose(next_priors, torch.softmax(p1, -1).numpy(), **tol)
-    np.testing.assert_allclose(next_values, support_to_scalar(v1, 20).numpy(), **tol)
+    np.testing.assert_allclose(next_values, support_to_scalar(v1, 20, space).numpy(), **tol)
 
 
 def test_states_are_min_max_scaled(small_network) -> None:

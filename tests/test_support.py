@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 import torch
 
-from muzero_core.support import scalar_to_support, support_mean, support_to_scalar, transform
+from muzero_core.support import (
+    bin_values,
+    scalar_to_support,
+    support_mean,
+    support_to_scalar,
+    transform,
+)
 
 
 def test_two_hot_round_trip() -> None:
@@ -41,3 +47,28 @@ def test_the_mean_in_the_original_space_is_not_pulled_towards_zero() -> None:
     point = torch.log(scalar_to_support(torch.tensor([1.0, 100.0]), 10).clamp_min(1e-12))
     assert support_mean(point, 10).tolist() == pytest.approx([1.2407, 100.1199], abs=1e-3)
     assert support_to_scalar(point, 10).tolist() == pytest.approx([1.0, 100.0], abs=1e-3)
+
+
+def test_value_space_targets_read_back_exactly_and_spread_beliefs_as_their_mean() -> None:
+    """support_space "value": two-hot between the bins' values, so a point target reads back as
+    itself (not the chord above) and a mixture as its mean, on both sides of 0 and at the clip."""
+    size = 10
+    x = torch.tensor([0.0, 1.0, -1.0, 0.3, -3.5, 17.2, 100.0, -100.0, 119.0, 1e4, -1e4])
+    target = scalar_to_support(x, size, "value")
+    np.testing.assert_allclose(target.sum(-1).numpy(), 1.0, rtol=1e-6)
+    assert (target >= 0).all() and ((target > 0).sum(-1) <= 2).all()
+    decoded = support_to_scalar(torch.log(target.clamp_min(1e-12)), size, "value")
+    top = float(bin_values(size)[-1])
+    expected = x.clamp(-top, top)
+    np.testing.assert_allclose(decoded.numpy(), expected.numpy(), rtol=1e-4, atol=1e-4)
+    # the two bins are the ones around h(x): the same as the transformed space's
+    same_bins = (scalar_to_support(x, size) > 0) | (target == 0)
+    assert same_bins.all()
+    mixture = torch.log((0.8 * target[0] + 0.2 * target[7]).clamp_min(1e-12))
+    assert support_to_scalar(mixture, size, "value").item() == pytest.approx(-20.0, abs=1e-3)
+    assert support_to_scalar(mixture, size).item() != pytest.approx(-20.0, abs=1.0)
+
+
+def test_bin_values_invert_the_transform() -> None:
+    values = bin_values(25)
+    np.testing.assert_allclose([transform(float(v)) for v in values], np.arange(-25, 26), atol=1e-4)

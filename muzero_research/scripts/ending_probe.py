@@ -82,7 +82,7 @@ def neighbour_rewards(obs: np.ndarray, rows: np.ndarray, queries: np.ndarray,
 def predicted_rewards(network: MuZeroNetwork, obs: np.ndarray, actions: np.ndarray) -> np.ndarray:
     state = network.represent(torch.as_tensor(obs, dtype=torch.float32))
     logits = network.reward(network.dynamics_unscaled(state, torch.as_tensor(actions)))
-    return support_to_scalar(logits, network.shape.reward_support_size).numpy()
+    return support_to_scalar(logits, network.shape.reward_support_size, network.shape.support_space).numpy()
 
 
 def train_probe(shape: NetworkShape, config: MuZeroConfig, obs: np.ndarray, actions: np.ndarray,
@@ -95,7 +95,8 @@ def train_probe(shape: NetworkShape, config: MuZeroConfig, obs: np.ndarray, acti
                                  weight_decay=config.weight_decay)
     obs_t = torch.as_tensor(obs, dtype=torch.float32)
     actions_t = torch.as_tensor(actions, dtype=torch.int64)
-    target = scalar_to_support(torch.as_tensor(rewards, dtype=torch.float32), shape.reward_support_size)
+    target = scalar_to_support(torch.as_tensor(rewards, dtype=torch.float32), shape.reward_support_size,
+                               shape.support_space)
     for _ in range(steps):
         pick = torch.as_tensor(rng.integers(0, len(obs), config.batch_size))
         state = network.represent(obs_t[pick])

@@ -66,7 +66,8 @@ def band_of(height: float) -> str:
 @torch.no_grad()
 def predicted_values(network: MuZeroNetwork, observations: np.ndarray) -> np.ndarray:
     _, logits = network.predict(network.represent(torch.as_tensor(observations, dtype=torch.float32)))
-    return support_to_scalar(logits, network.shape.value_support_size).numpy().astype(np.float64)
+    return support_to_scalar(logits, network.shape.value_support_size,
+                             network.shape.support_space).numpy().astype(np.float64)
 
 
 def position_rows(arrays: dict[str, np.ndarray], network: MuZeroNetwork, discount: float,

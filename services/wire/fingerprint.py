@@ -9,8 +9,9 @@ from services.wire import muzero_pb2 as pb
 FIELDS = ("env_id", "observation_shape", "action_count", "state_dim", "hidden",
           "reward_support_size", "value_support_size", "unroll_steps", "td_steps", "discount")
 # what peers must also agree on to exchange batches (not the stored games: a run may restart
-# with or without a target network on the same games)
-PEER_FIELDS = (*FIELDS, "bootstrap_from_target_network")
+# with or without a target network on the same games; nor on how a network's heads are read,
+# which its weights do)
+PEER_FIELDS = (*FIELDS, "bootstrap_from_target_network", "support_space")
 
 
 def make_fingerprint(config: MuZeroConfig, observation_dim: int, action_count: int) -> pb.ConfigFingerprint:
@@ -28,11 +29,14 @@ def make_fingerprint(config: MuZeroConfig, observation_dim: int, action_count: i
         state_dim=config.state_dim, hidden=list(config.hidden),
         reward_support_size=config.reward_support_size, value_support_size=config.value_support_size,
         unroll_steps=config.unroll_steps, td_steps=config.td_steps, discount=config.discount,
-        bootstrap_from_target_network=config.target_network_interval > 0)
+        bootstrap_from_target_network=config.target_network_interval > 0,
+        support_space=config.support_space)
 
 
 def _value(fp: pb.ConfigFingerprint, name: str) -> object:
     value = getattr(fp, name)
+    if name == "support_space":
+        return value or "transformed"
     return list(value) if name in ("observation_shape", "hidden") else value
 
 

@@ -25,7 +25,7 @@ class NamedTensor(_message.Message):
     def __init__(self, name: _Optional[str] = ..., tensor: _Optional[_Union[Tensor, _Mapping]] = ...) -> None: ...
 
 class ConfigFingerprint(_message.Message):
-    __slots__ = ("env_id", "observation_shape", "action_count", "state_dim", "hidden", "reward_support_size", "value_support_size", "unroll_steps", "td_steps", "discount", "bootstrap_from_target_network")
+    __slots__ = ("env_id", "observation_shape", "action_count", "state_dim", "hidden", "reward_support_size", "value_support_size", "unroll_steps", "td_steps", "discount", "bootstrap_from_target_network", "support_space")
     ENV_ID_FIELD_NUMBER: _ClassVar[int]
     OBSERVATION_SHAPE_FIELD_NUMBER: _ClassVar[int]
     ACTION_COUNT_FIELD_NUMBER: _ClassVar[int]
@@ -37,6 +37,7 @@ class ConfigFingerprint(_message.Message):
     TD_STEPS_FIELD_NUMBER: _ClassVar[int]
     DISCOUNT_FIELD_NUMBER: _ClassVar[int]
     BOOTSTRAP_FROM_TARGET_NETWORK_FIELD_NUMBER: _ClassVar[int]
+    SUPPORT_SPACE_FIELD_NUMBER: _ClassVar[int]
     env_id: str
     observation_shape: _containers.RepeatedScalarFieldContainer[int]
     action_count: int
@@ -48,7 +49,8 @@ class ConfigFingerprint(_message.Message):
     td_steps: int
     discount: float
     bootstrap_from_target_network: bool
-    def __init__(self, env_id: _Optional[str] = ..., observation_shape: _Optional[_Iterable[int]] = ..., action_count: _Optional[int] = ..., state_dim: _Optional[int] = ..., hidden: _Optional[_Iterable[int]] = ..., reward_support_size: _Optional[int] = ..., value_support_size: _Optional[int] = ..., unroll_steps: _Optional[int] = ..., td_steps: _Optional[int] = ..., discount: _Optional[float] = ..., bootstrap_from_target_network: _Optional[bool] = ...) -> None: ...
+    support_space: str
+    def __init__(self, env_id: _Optional[str] = ..., observation_shape: _Optional[_Iterable[int]] = ..., action_count: _Optional[int] = ..., state_dim: _Optional[int] = ..., hidden: _Optional[_Iterable[int]] = ..., reward_support_size: _Optional[int] = ..., value_support_size: _Optional[int] = ..., unroll_steps: _Optional[int] = ..., td_steps: _Optional[int] = ..., discount: _Optional[float] = ..., bootstrap_from_target_network: _Optional[bool] = ..., support_space: _Optional[str] = ...) -> None: ...
 
 class Game(_message.Message):
     __slots__ = ("game_key", "observations", "actions", "rewards", "policies", "root_values", "terminated", "bootstrap_value", "weights_version", "training_step", "actor_id")
