@@ -33,10 +33,8 @@ from muzero_core.inference import InferenceWeights
 from muzero_core.learner import Learner
 from muzero_core.loss import TERMS
 from muzero_core.networks import NetworkShape
-from muzero_core.rate_limiter import RateLimiter
-from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer
-from muzero_core.schedule import EvaluationSchedule, checkpoint_due
+from muzero_core.schedule import RunSchedule
 from muzero_core.search import params_from_config
 from muzero_core.self_play import (
     SelfPlay,
@@ -90,8 +88,9 @@ class EmbeddedTrainer:
         self.lock = threading.Lock()
         self.start_env_steps = 0
         self.wall_offset = 0.0
-        self.start_limiter: dict[str, float] = {"inserted": 0, "sampled": 0}
-        self.start_budget = (0, 0)
+        # every decision of when to act, train, reanalyse, evaluate and checkpoint (the replay,
+        # learner and evaluator services hold the same rules)
+        self.schedule = RunSchedule(config)
         self.start_reanalysed_games = 0
         self.saved_sample_rng: dict | None = None
         self.saved_actor: dict | None = None  # a deterministic run's games in progress
@@ -107,12 +106,8 @@ class EmbeddedTrainer:
             csv_rows.write_rows(self.out / REFERENCE_EVAL_CSV, ["training_step", "reward"])
         self.shared = _Shared(self.learner.export(), self.learner.training_step,
                               env_steps=self.start_env_steps)
-        self.limiter = RateLimiter.from_config(config, **self.start_limiter)
-        # played and reanalysed positions, counted over the whole run (checkpointed with it)
-        self.budget = ReanalysisBudget.from_config(config)
-        self.budget.played, self.budget.reanalysed = self.start_budget
         self.shared.reanalysed_games = self.start_reanalysed_games
-        self.shared.reanalysis_share = self.budget.share()
+        self.shared.reanalysis_share = self.schedule.reanalysis.share()
         self.sample_rng = np.random.default_rng(config.seed * 7919 + self.learner.step)
         if self.saved_sample_rng is not None:
             self.sample_rng.bit_generator.state = self.saved_sample_rng
@@ -122,10 +117,9 @@ class EmbeddedTrainer:
         # (protocol, training step, weights): "greedy" or "reference" (see reference_eval_interval)
         self.eval_requests: queue.Queue[tuple[str, int, InferenceWeights] | None] = queue.Queue()
         # the evaluator service's rule: a resumed run evaluated (or queued) its step already
-        self.evaluations = EvaluationSchedule(config)
         if resume and self.learner.step >= config.pretrain_steps and self.learner.step > 0:
-            for protocol in self.evaluations.intervals:
-                self.evaluations.done(protocol, self.learner.step - config.pretrain_steps)
+            for protocol in self.schedule.evaluations.intervals:
+                self.schedule.evaluations.done(protocol, self.learner.step - config.pretrain_steps)
         self.last_eval: float | None = None
         self.best_eval: float | None = None
 
@@ -141,14 +135,11 @@ class EmbeddedTrainer:
         if arrays is not None:
             self.replay.load_state_arrays(arrays)
         if "rate_limiter" in state:
-            limiter = state["rate_limiter"]
-            self.start_limiter = {"inserted": int(limiter["inserted"]),
-                                  "sampled": float(limiter["sampled"])}
-            self.start_budget = (int(state["reanalysis_budget"]["played"]),
-                                 int(state["reanalysis_budget"]["reanalysed"]))
+            self.schedule.load_counts(state)
         else:  # a checkpoint written before the counts were saved: count from what it has
-            self.start_limiter = {"inserted": self.start_env_steps, "sampled": self.learner.step}
-            self.start_budget = (self.start_env_steps, 0)
+            self.schedule.load_counts({
+                "rate_limiter": {"inserted": self.start_env_steps, "sampled": self.learner.step},
+                "reanalysis_budget": {"played": self.start_env_steps, "reanalysed": 0}})
             log.warning("checkpoint without rate-limiter counts (written by an older version): "
                         "counting %d positions inserted (env steps) and %d batches sampled "
                         "(training steps)", self.start_env_steps, self.learner.step)
@@ -161,7 +152,7 @@ class EmbeddedTrainer:
                             "deterministic): self-play starts new games from here")
         log.info("resumed at step %d (%d games in replay; rate limiter: %g positions inserted, "
                  "%g batches sampled)", self.learner.step, self.replay.num_games,
-                 self.start_limiter["inserted"], self.start_limiter["sampled"])
+                 self.schedule.limiter.inserted, self.schedule.limiter.sampled)
 
     # acting: one move in every environment, then reanalysis within its budget ---------------
     def _make_actor(self) -> tuple[SelfPlay, np.random.Generator]:
@@ -184,9 +175,8 @@ class EmbeddedTrainer:
             with self.lock:
                 for game in games:
                     self.replay.add_game(game)
-                    self.limiter.count_insert(game.length)
-                    self.budget.played += game.length
-        if not self.budget.allows():
+                    self.schedule.stored(game.length)
+        if self.schedule.reanalysis_block_reason() is not None:
             return
         with self.lock:
             picked = self.replay.pick_for_reanalysis(step)
@@ -198,13 +188,13 @@ class EmbeddedTrainer:
         policies, values, boot = reanalyse(weights, observations, self.search_params, rng, kept)
         with self.lock:
             self.replay.update_targets(game_id, policies, values, boot, step)
-            self.budget.reanalysed += len(observations) - 1
+            self.schedule.reanalysed(len(observations) - 1)
         self.shared.reanalysed_games += 1
-        self.shared.reanalysis_share = self.budget.share()
+        self.shared.reanalysis_share = self.schedule.reanalysis.share()
 
     def _may_act(self) -> bool:
         with self.lock:
-            return self.limiter.insert_block_reason(self.replay.num_positions) is None
+            return self.schedule.insert_block_reason(self.replay.num_positions) is None
 
     def _actor(self) -> None:
         try:
@@ -249,10 +239,7 @@ class EmbeddedTrainer:
         with self.lock:
             arrays = self.replay.state_arrays()
             # what a resumed run needs to keep the actor and the learner in step as before
-            counts = {"rate_limiter": {"inserted": self.limiter.inserted,
-                                       "sampled": self.limiter.sampled},
-                      "reanalysis_budget": {"played": self.budget.played,
-                                            "reanalysed": self.budget.reanalysed},
+            counts = {**self.schedule.counts(),
                       "reanalysed_games": self.shared.reanalysed_games,
                       "sample_rng": self.sample_rng.bit_generator.state}
         if self.actor_in_order is not None:  # between two moves: the games in progress go too
@@ -272,10 +259,10 @@ class EmbeddedTrainer:
         the rate limiter (or the minimum size) holds the learner back."""
         c = self.config
         with self.lock:
-            held = self.limiter.sample_block_reason(self.replay.num_positions)
+            held = self.schedule.sample_block_reason(self.replay.num_positions)
             batch = self.replay.sample_batch(c.batch_size, self.sample_rng) if held is None else None
             if batch is not None:
-                self.limiter.count_sample()
+                self.schedule.sampled()
         if batch is None:
             return False
         target_age = self.learner.target_age(batch)
@@ -296,9 +283,9 @@ class EmbeddedTrainer:
             bar.set_postfix(reward=self.last_eval, loss=round(terms["total"], 3),
                             steps_s=round(rate, 1), refresh=False)
         if step >= c.pretrain_steps:
-            for protocol in self.evaluations.take(step - c.pretrain_steps):
+            for protocol in self.schedule.evaluations_due(step - c.pretrain_steps):
                 self.eval_requests.put((protocol, step - c.pretrain_steps, self.shared.weights))
-        if checkpoint_due(c, step):
+        if self.schedule.checkpoint_due(step):
             self._checkpoint()
         return True
 
@@ -354,7 +341,7 @@ class EmbeddedTrainer:
         bar = tqdm(total=total, initial=self.learner.step, disable=not self.show_progress,
                    unit="step", dynamic_ncols=True)
         if not self.learner.pretraining and self.learner.step == c.pretrain_steps:
-            for protocol in self.evaluations.take(0):
+            for protocol in self.schedule.evaluations_due(0):
                 self.eval_requests.put((protocol, 0, self.shared.weights))
         self._window_start, self._window_steps = time.perf_counter(), 0
         try:

@@ -108,6 +108,10 @@ def _serve_replay(settings: ServiceSettings, runtime: ServiceRuntime, fingerprin
     # still holding this run (its fingerprint), and the index matching it (ReplayServicer)
     while not runtime.stop_event.wait(2.0):
         servicer.check_redis()
+    try:  # the counts of the last seconds, for the next replay on this prefix
+        servicer.save_schedule()
+    except StoreUnavailable as exc:
+        log.warning("the schedule's counts of the last seconds are not saved: %s", exc)
     return 0
 
 

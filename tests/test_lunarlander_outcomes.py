@@ -140,10 +140,10 @@ def test_several_checkpoints_are_averaged_parameter_by_parameter(tmp_path: Path)
     _, first, _ = outcomes.load_weights(tmp_path, paths[:1])
     assert step == 2000
     for got, want in zip(averaged, export_weights(mean)):
-        if isinstance(got, tuple):  # the weight matrices and biases (the rest: sizes)
+        if isinstance(got, tuple):  # the weight matrices and biases
             for a, b in zip(got, want):
                 np.testing.assert_allclose(a, b, rtol=1e-6, atol=1e-7)
-        else:
-            assert got == want
+        else:  # the supports: sizes, their space, their bins' values
+            np.testing.assert_array_equal(got, want)
     # and the average is neither checkpoint
     assert not np.allclose(averaged.representation_w[0], first.representation_w[0])

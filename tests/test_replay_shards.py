@@ -84,7 +84,7 @@ def test_sampling_across_shards_follows_the_priorities_of_all_of_them(redis_serv
         # the 1 - 1e-6 quantile at 8 degrees of freedom (the shards' seeds differ per run)
         assert chi2 < 42.7, (chi2, observed / draws, expected)
         # and each shard's rate limiter counted its share of the batches it served
-        served = sum(s.servicer.limiter.sampled for s in shards)
+        served = sum(s.servicer.schedule.limiter.sampled for s in shards)
         assert served == pytest.approx(120, abs=1e-6)
 
 

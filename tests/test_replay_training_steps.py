@@ -86,7 +86,7 @@ def test_unclaimed_results_cannot_spend_beyond_the_reanalysis_budget(redis_serve
                 updated += _targets(r.stub, r.fingerprint, game_id, 10, length=20).updated
             except grpc.RpcError as exc:
                 assert exc.code() == grpc.StatusCode.ABORTED
-        assert updated == 0 and r.servicer.reanalysis.reanalysed == 0
+        assert updated == 0 and r.servicer.schedule.reanalysis.reanalysed == 0
 
 
 def test_a_step_no_learner_reached_is_refused_naming_the_field(redis_server) -> None:

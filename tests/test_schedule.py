@@ -1,14 +1,16 @@
 """One schedule for both modes (muzero_core/schedule.py): when to evaluate and to checkpoint.
 The rule on its own; `muzero train` (every step seen) evaluating and checkpointing exactly where
 it says; and the evaluator service, following a real learner's weights over gRPC, taking the
-same decisions for the same sequence of published steps. The rate limit (rate_limiter.py): the
-replay service and the trainer's limiter hold back the same side on the same script."""
+same decisions for the same sequence of published steps. The rate limit and the reanalysis
+budget: the replay service and the trainer's `RunSchedule` hold back the same side on the same
+script, and both go on from their counts after a restart (a checkpoint, Redis)."""
 
 from __future__ import annotations
 
 import argparse
 import csv
 import threading
+import uuid
 from pathlib import Path
 
 import grpc
@@ -21,7 +23,7 @@ from test_health_truth import serve
 from muzero_cli.embedded_trainer import EmbeddedTrainer
 from muzero_core.config import load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
-from muzero_core.schedule import GREEDY, REFERENCE, EvaluationSchedule, checkpoint_due, due
+from muzero_core.schedule import GREEDY, REFERENCE, EvaluationSchedule, RunSchedule, checkpoint_due, due
 from services.evaluator import EvaluatorService
 from services.learner import ParametersServicer
 from services.runtime.context import ServiceContext
@@ -151,20 +153,105 @@ def test_the_replay_service_and_the_trainer_hold_back_the_same_side(tmp_path: Pa
                                                                  max_wait_s=0), timeout=30)
                 served.append((what, reply.ready))
 
-    limiter = EmbeddedTrainer(load_config("cartpole", overrides), tmp_path, show_progress=False).limiter
+    schedule = EmbeddedTrainer(load_config("cartpole", overrides), tmp_path, show_progress=False).schedule
     embedded: list[tuple[str, bool]] = []
     stored = 0
     for what, length in script:
         if what == "insert":
-            allowed = limiter.insert_block_reason(stored) is None
+            allowed = schedule.insert_block_reason(stored) is None
             if allowed:
-                limiter.count_insert(length)
+                schedule.stored(length)
                 stored += length
         else:
-            allowed = limiter.sample_block_reason(stored) is None
+            allowed = schedule.sample_block_reason(stored) is None
             if allowed:
-                limiter.count_sample()
+                schedule.sampled()
         embedded.append((what, allowed))
 
     assert served == embedded
     assert ("sample", False) in served and ("insert", False) in served  # both sides were held back
+
+
+def test_the_replay_service_and_the_trainer_hand_out_the_same_reanalysis(tmp_path: Path,
+                                                                          redis_server) -> None:
+    """The reanalysis budget: games of different lengths stored, then requests for a game to
+    reanalyse, against the replay service over gRPC (real Redis) and the `RunSchedule` of
+    `muzero train`: the same requests are granted, the same refused for the budget."""
+    overrides = [*TINY[:-1], "min_replay_positions=1", "reanalyze=true", "reanalyze_fraction=0.4"]
+    script = [("insert", 30), *[("reanalyse", 0)] * 3, ("insert", 50), ("insert", 20),
+              *[("reanalyse", 0)] * 4, ("insert", 100), *[("reanalyse", 0)] * 4]
+    rng = np.random.default_rng(6)
+    games = {i: make_game(length, float(i), rng) for i, (what, length) in enumerate(script)
+             if what == "insert"}
+
+    served: list[tuple[str, bool]] = []
+    with replay_server(redis_server.url, overrides) as r:
+        for i, (what, _) in enumerate(script):
+            if what == "insert":
+                r.stub.AddGames(add_request(r.fingerprint, [(f"g{i}", games[i])]), timeout=30)
+                served.append((what, True))
+                continue
+            reply = r.stub.GetGameForReanalysis(pb.ReanalysisRequest(fingerprint=r.fingerprint,
+                                                                     training_step=1), timeout=30)
+            assert reply.found or "budget" in reply.reason, reply.reason
+            served.append((what, reply.found))
+
+    # the trainer's side: its schedule decides, its replay buffer picks the game
+    trainer = EmbeddedTrainer(load_config("cartpole", overrides), tmp_path, show_progress=False)
+    embedded: list[tuple[str, bool]] = []
+    for i, (what, _) in enumerate(script):
+        if what == "insert":
+            trainer.replay.add_game(games[i])
+            trainer.schedule.stored(games[i].length)
+            embedded.append((what, True))
+            continue
+        allowed = trainer.schedule.reanalysis_block_reason() is None
+        picked = trainer.replay.pick_for_reanalysis(1) if allowed else None
+        if picked is not None:
+            trainer.schedule.reanalysed(len(picked[1]) - 1)
+        embedded.append((what, picked is not None))
+
+    assert served == embedded
+    assert ("reanalyse", False) in served and ("reanalyse", True) in served
+
+
+def test_a_restarted_replay_goes_on_from_its_counts_as_a_resumed_trainer_does(redis_server) -> None:
+    """The replay saves the schedule's counts in Redis (its health loop, every few seconds);
+    the next replay on the prefix starts from them, as `muzero train --resume` starts from its
+    checkpoint's. Counting from 0 again, the restarted replay would let the learner, already
+    at the end of its window, take `rate_limit_slack` more batches without a new game."""
+    overrides = [*TINY[:-1], "min_replay_positions=10", "train_steps_per_env_step=0.1",
+                 "rate_limit_slack=5", "batch_size=4", "reanalyze=true", "reanalyze_fraction=0.5"]
+    prefix = f"test-{uuid.uuid4().hex[:8]}"
+    rng = np.random.default_rng(7)
+
+    def sample(r) -> bool:
+        return r.stub.SampleBatch(pb.SampleBatchRequest(fingerprint=r.fingerprint, batch_size=4,
+                                                        max_wait_s=0), timeout=30).ready
+
+    with replay_server(redis_server.url, overrides, prefix=prefix, as_served=True) as r:
+        r.stub.AddGames(add_request(r.fingerprint, [("g0", make_game(100, 0.0, rng))]), timeout=30)
+        granted = [sample(r) for _ in range(16)]
+        assert granted == [True] * 15 + [False]  # 0.1 x 100 + 5 batches
+        assert r.stub.GetGameForReanalysis(pb.ReanalysisRequest(fingerprint=r.fingerprint,
+                                                                training_step=1), timeout=30).found
+        r.servicer.check_redis()  # the health loop's turn: the counts go to Redis
+        before = r.servicer.schedule.counts()
+    try:
+        with replay_server(redis_server.url, overrides, prefix=prefix, as_served=True) as r:
+            assert r.servicer.schedule.counts() == before
+            assert not sample(r)  # still at the end of its window
+            stats = r.stub.GetStats(pb.StatsRequest(), timeout=30)
+            assert (stats.positions_added_total, stats.batches_sampled_total) == (100, 15)
+            # the budget too: 100 played, 100 reanalysed at 0.5 (ratio 1) is spent
+            reply = r.stub.GetGameForReanalysis(pb.ReanalysisRequest(fingerprint=r.fingerprint,
+                                                                     training_step=1), timeout=30)
+            assert not reply.found and "budget" in reply.reason
+    finally:
+        r.store.clear()
+
+    # the same rule in process: a trainer's schedule restored from the counts decides the same
+    restored = RunSchedule(load_config("cartpole", overrides))
+    restored.load_counts(before)
+    assert restored.sample_block_reason(100) is not None
+    assert restored.reanalysis_block_reason() is not None

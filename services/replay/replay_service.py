@@ -23,9 +23,8 @@ import numpy as np
 
 from muzero_core.batch_windows import warm_up as warm_up_windows
 from muzero_core.game import GameRecord
-from muzero_core.rate_limiter import RateLimiter
-from muzero_core.reanalysis_budget import ReanalysisBudget
 from muzero_core.replay_buffer import ReplayBuffer, window_games
+from muzero_core.schedule import RunSchedule
 from muzero_core.targets import n_step_targets
 from services.batches.batch_encoding import write_array, write_batch
 from services.replay.game_intake import intake_game
@@ -121,7 +120,10 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         self.insert_wait_s = insert_wait_s
         self.buffer = self._empty_index()
         self.needs_rebuild = False  # set when a write's outcome in Redis is unknown
-        self.limiter = RateLimiter.from_config(config)
+        # the acting, sampling and reanalysis decisions of muzero_core/schedule.py, the same
+        # object the embedded trainer asks; answered to the actors, learner and reanalysers
+        self.schedule = RunSchedule(config)
+        self.schedule_resumed = False  # from Redis, once, at the first rebuild
         self.lock = threading.Lock()  # the index
         # sampling first (issue 32): at most this many AddGames decode and check games at once;
         # the rest wait off the GIL, so that a SampleBatch competes with a few threads for it,
@@ -136,7 +138,6 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         # each shard (its own key prefix) samples from its own stream
         self.rng = np.random.default_rng([config.seed + 4242, zlib.crc32(store.prefix.encode())])
         self.games_added_total = 0
-        self.reanalysis = ReanalysisBudget.from_config(config)  # counted from this process's start
         self.claims: dict[int, Claim] = {}  # game id -> who holds it, until when
         self.tail: OrderTail | None = None  # P:order's end as this index expects it
         self.epoch: int | None = None  # of the index (see EPOCH_ROWS)
@@ -161,12 +162,38 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                             fresh_bootstrap=c.target_network_interval > 0)
 
     def rebuild(self) -> None:
-        """Load the index from Redis: at start, and after a write whose outcome is unknown."""
+        """Load the index from Redis: at start, and after a write whose outcome is unknown; at
+        start also the schedule's counts."""
         started = time.perf_counter()
         with self.lock:
             self._rebuild_locked()
+            if not self.schedule_resumed:
+                self._resume_schedule()
         log.info("index rebuilt from Redis: %d games, %d positions in %.2f s", self.buffer.num_games,
                  self.buffer.num_positions, time.perf_counter() - started)
+
+    def _resume_schedule(self) -> None:
+        """The counts this prefix's last replay saved: the rate limiter and the reanalysis budget
+        go on from them, as `muzero train --resume` does from its checkpoint's."""
+        counts = self.store.load_schedule()
+        self.schedule_resumed = True
+        if counts is None:
+            return
+        try:
+            self.schedule.load_counts(counts)
+        except (KeyError, ValueError) as exc:  # written by hand, or by other code: start over
+            log.warning("the schedule's counts in Redis are unreadable (%r): counting from 0", exc)
+            return
+        log.info("schedule resumed from Redis: %d positions inserted, %g batches sampled, %d "
+                 "positions reanalysed", self.schedule.limiter.inserted, self.schedule.limiter.sampled,
+                 self.schedule.reanalysis.reanalysed)
+
+    def save_schedule(self) -> None:
+        """The schedule's counts into Redis (the health loop, every few seconds, and at the end).
+        Raises StoreUnavailable."""
+        with self.lock:
+            counts = self.schedule.counts()
+        self.store.save_schedule(counts)
 
     def _rebuild_locked(self) -> None:
         # counts P:positions where a Redis written by older code lacks it, before the next write
@@ -246,6 +273,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         try:
             self._check_fingerprint()
             self.check_index()
+            self.save_schedule()
         except StoreUnavailable as exc:  # went away meanwhile: the next look reports it
             log.warning("Redis went away during the health check: %s", exc)
 
@@ -307,7 +335,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
     def _refresh_gauges(self) -> None:
         self.metrics.games.set(self.buffer.num_games)
         self.metrics.positions.set(self.buffer.num_positions)
-        self.metrics.samples_per_insert.set(self.limiter.samples_per_insert())
+        self.metrics.samples_per_insert.set(self.schedule.limiter.samples_per_insert())
 
     def _check(self, request, context) -> None:
         if request.fingerprint == self.fingerprint:  # one compiled comparison: every call asks
@@ -385,7 +413,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         deadline = time.monotonic() + self.insert_wait_s
         self._ensure_index(context)
         with self.slots.slot() as may_wait, self.changed:
-            while (reason := self.limiter.insert_block_reason(self.buffer.num_positions)) is not None:
+            while (reason := self.schedule.insert_block_reason(self.buffer.num_positions)) is not None:
                 self.metrics.rate_limited.labels(side="insert").inc()
                 remaining = deadline - time.monotonic()
                 if not may_wait or remaining <= 0 or not context.is_active():
@@ -433,8 +461,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                 except ValueError as exc:  # checked above, so a bug: Redis decides at the next use
                     log.exception("game %d stored but not indexed: %s", result.game_id, exc)
                     self.needs_rebuild = True
-                self.limiter.count_insert(game.length)
-                self.reanalysis.played += game.length
+                self.schedule.stored(game.length)
                 self.metrics.positions_added.inc(game.length)
                 stored += 1
             self.metrics.games_added.inc(stored)
@@ -467,7 +494,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         deadline = time.monotonic() + request.max_wait_s
         self._ensure_index(context)
         with self.slots.slot() as may_wait, self._sampler_turn():
-            while (reason := self.limiter.sample_block_reason(self.buffer.num_positions)) is not None:
+            while (reason := self.schedule.sample_block_reason(self.buffer.num_positions)) is not None:
                 remaining = deadline - time.monotonic()
                 if not may_wait or remaining <= 0 or not context.is_active():
                     self.metrics.rate_limited.labels(side="sample").inc()
@@ -481,7 +508,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             total, positions = self.buffer.priority_total(), self.buffer.num_positions
             # a learner sampling across shards asks each for its share of a batch: the rate
             # limiter counts batches of the config's size
-            self.limiter.count_sample(size / self.config.batch_size)
+            self.schedule.sampled(size / self.config.batch_size)
             self.batches_served += 1  # a learner step each, at most (see STEP_SLACK)
             self.metrics.batch_build.observe(time.perf_counter() - started)
             self.metrics.batches.inc()
@@ -541,9 +568,10 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             context.abort(grpc.StatusCode.INVALID_ARGUMENT, problem)
         with self.lock:
             self._learn_step(request.training_step)  # the reanalyser's weights: the learner's step
-            reason = self.reanalysis.block_reason()
+            reason = self.schedule.reanalysis_block_reason()
             if reason is not None:
-                return pb.ReanalysisGame(found=False, reason=reason, enabled=self.reanalysis.enabled)
+                return pb.ReanalysisGame(found=False, reason=reason,
+                                         enabled=self.schedule.reanalysis.enabled)
             now = time.monotonic()
             # a lapsed claim stays its holder's until the game is handed to another
             self.claims = {g: c for g, c in self.claims.items() if g in self.buffer.games}
@@ -562,9 +590,9 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             game_id, observations = picked
             self.claims[game_id] = Claim(now + CLAIM_S, context.peer())
             # counted when handed out, so that several reanalysers share one budget
-            self.reanalysis.reanalysed += len(observations) - 1
+            self.schedule.reanalysed(len(observations) - 1)
             self.metrics.positions_reanalysed.inc(len(observations) - 1)
-            self.metrics.reanalysis_share.set(self.reanalysis.share())
+            self.metrics.reanalysis_share.set(self.schedule.reanalysis.share())
             step = self.buffer.games[game_id].training_step
             kept = (self.buffer.stored_policies(game_id)
                     if self.config.reanalyze_targets == "network-value" else None)
@@ -634,7 +662,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
             return pb.ReplayStats(
                 games=self.buffer.num_games, positions=self.buffer.num_positions,
                 games_added_total=self.games_added_total,
-                positions_added_total=self.limiter.inserted,
-                batches_sampled_total=round(self.limiter.sampled),
-                samples_per_insert=self.limiter.samples_per_insert(),
+                positions_added_total=self.schedule.limiter.inserted,
+                batches_sampled_total=round(self.schedule.limiter.sampled),
+                samples_per_insert=self.schedule.limiter.samples_per_insert(),
                 priority_total=self.buffer.priority_total())

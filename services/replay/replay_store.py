@@ -9,6 +9,8 @@ Layout under a key prefix P (one run per prefix; standalone Redis):
   P:next_id     counter; P:counters hash of totals; P:fingerprint the run's config fingerprint
   P:index_epoch counter: index rebuilds, so that each index numbers its positions apart (replay.py)
   P:probe       string: what the replay's health loop writes to learn that Redis takes writes
+  P:schedule    hash: the run schedule's counts (muzero_core/schedule.py), which a restarted
+                replay goes on from as `muzero train --resume` does from its checkpoint
 
 A game is written, indexed and the window trimmed (oldest first, beyond max_games games or
 max_positions positions) by one Lua script, so a crash leaves either the whole game or none of
@@ -370,6 +372,23 @@ class RedisReplayStore:
         done = self._call(self._update_targets, [self._key("game", game_id)],
                           [_f32(policies), _f32(root_values), repr(float(bootstrap_value)), training_step])
         return _TARGET_OUTCOMES[int(done)]
+
+    def save_schedule(self, counts: dict[str, dict[str, float]]) -> None:
+        """The schedule's counts (`RunSchedule.counts`), as one hash of section.name fields."""
+        fields = {f"{section}.{name}": repr(float(value)) for section, values in counts.items()
+                  for name, value in values.items()}
+        self._call(lambda: self.client.hset(self._key("schedule"), mapping=fields))
+
+    def load_schedule(self) -> dict[str, dict[str, float]] | None:
+        """What `save_schedule` wrote, or None (a new run, or one written before the counts were)."""
+        raw = self._call(self.client.hgetall, self._key("schedule"))
+        if not raw:
+            return None
+        counts: dict[str, dict[str, float]] = {}
+        for field, value in raw.items():
+            section, _, name = field.decode().partition(".")
+            counts.setdefault(section, {})[name] = float(value)
+        return counts
 
     def counters(self) -> dict[str, int]:
         raw = self._call(self.client.hgetall, self._key("counters"))
