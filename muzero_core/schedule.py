@@ -87,11 +87,12 @@ class RunSchedule:
     intervals. The caller does the waiting and reports what happened (`stored`, `sampled`,
     `reanalysed`)."""
 
-    def __init__(self, config: MuZeroConfig) -> None:
+    def __init__(self, config: MuZeroConfig, evaluated: dict[str, int | None] | None = None) -> None:
+        """`evaluated`: the step each evaluation protocol last ran at (a restarted evaluator's)."""
         self.config = config
         self.limiter = RateLimiter.from_config(config)
         self.reanalysis = ReanalysisBudget.from_config(config)
-        self.evaluations = EvaluationSchedule(config)
+        self.evaluations = EvaluationSchedule(config, evaluated)
 
     # acting: the actors' games, and reanalysis -----------------------------------------------
     def insert_block_reason(self, stored_positions: int) -> str | None:

@@ -16,7 +16,7 @@ import numpy as np
 
 from muzero_core import csv_rows
 from muzero_core.config import REFERENCE_EVAL_CSV
-from muzero_core.schedule import GREEDY, REFERENCE, EvaluationSchedule
+from muzero_core.schedule import GREEDY, REFERENCE, RunSchedule
 from muzero_core.self_play import evaluate_protocol, greedy_simulations
 from services.runtime.context import ServiceContext
 from services.runtime.metrics import EvaluatorMetrics
@@ -76,7 +76,7 @@ class EvaluatorService:
         last = {GREEDY: self._last_evaluated_step(self.csv_path)}
         if c.reference_eval_interval:
             last[REFERENCE] = self._last_evaluated_step(self.reference_csv_path)
-        schedule = EvaluationSchedule(c, last)
+        schedule = RunSchedule(c, last).evaluations  # muzero train's evaluations
         started = time.perf_counter()
         self.weights.start()
         log.info("evaluator: %d greedy episodes every %d training steps, %d simulations a move, "

@@ -17,7 +17,7 @@ import torch
 from muzero_core import csv_rows
 from muzero_core.checkpoint import load_latest, remove_temporaries, save_checkpoint
 from muzero_core.learner import Learner
-from muzero_core.schedule import checkpoint_due
+from muzero_core.schedule import RunSchedule
 from services.batches.batch_feeder import ProcessFeeder, ThreadFeeder
 from services.batches.batch_source import Event, SourceSpec
 from services.runtime.context import ServiceContext
@@ -123,6 +123,9 @@ class LearnerService:
         self.ctx = ctx
         self.settings = ctx.settings
         self.config = ctx.config
+        # muzero train's schedule: here its checkpoint rule (the replay holds its acting,
+        # sampling and reanalysis decisions, the evaluator its evaluations)
+        self.schedule = RunSchedule(ctx.config)
         self.runtime = ctx.runtime
         self.fingerprint = ctx.fingerprint
         self.metrics = LearnerMetrics(ctx.runtime.registry)
@@ -348,7 +351,7 @@ class LearnerService:
                 window_start, window_steps = now, 0
             if step % self.settings.publish_interval == 0:
                 self.publish()
-            if checkpoint_due(c, step):
+            if self.schedule.checkpoint_due(step):
                 self.checkpoint()
         self.training_done.set()
         if self.learner.step >= total:
