@@ -176,7 +176,8 @@ def _ending_lines(runs: list[RunDiagnostics]) -> list[str]:
              "priority share of the replay), then what the importance weights leave of it "
              "((N P)^(1 - beta)); 1 = as often as any position. In brackets: the same head at "
              "o_{T-1} read as the mean of its distribution in the original space rather than "
-             "h^-1 of its mean bin (muzero_core/support.py: support_mean).",
+             "h^-1 of its mean bin (muzero_core/support.py: support_mean); a run with "
+             "support_space value reads its heads that way already, so there the two agree.",
              "",
              "| label | ending | runs | games | value at o_T | value at o_{T-1} | reward r_{T-1} | "
              "value after a_{T-1} (dynamics) | windows from o_{T-1}: drawn, weighted |",

@@ -52,3 +52,18 @@ def test_ablation_files_with_mistakes_are_refused_naming_them(tmp_path: Path, sp
     path.write_text(compare_grids.yaml.safe_dump(spec))
     with pytest.raises(SystemExit, match=says.replace("[", r"\[").replace("]", r"\]")):
         compare_grids.read_ablation(path)
+
+
+def test_a_committed_grid_without_status_csv_is_read_from_its_experiment_file(tmp_path: Path) -> None:
+    """Committed grids keep experiment.yaml, not status.csv: their finished runs (eval.csv up to
+    the config's last step) are found from it, an unfinished one is left out."""
+    runs = []
+    for seed, last in ((0, 1000), (1, 1000), (2, 600)):
+        folder = tmp_path / "runs" / f"seed{seed}"
+        _run(folder, {0: 0.0, last: 1.0})
+        (folder / "config.yaml").write_text("env_id: LunarLander-v3\ntraining_steps: 1000\n")
+        runs.append({"variant": "lg-lc", "label": "l^g + l^c", "seed": seed, "run_dir": str(folder)})
+    (tmp_path / "experiment.yaml").write_text(compare_grids.yaml.safe_dump({"runs": runs}))
+    found = compare_grids.runs_of(tmp_path)
+    assert found == {("lg-lc", "LunarLander-v3"): {0: tmp_path / "runs" / "seed0",
+                                                    1: tmp_path / "runs" / "seed1"}}

@@ -40,8 +40,18 @@ METRICS = ("final", "whole_run", "target_age")
 
 
 def runs_of(out: Path) -> dict[tuple[str, str], dict[int, Path]]:
-    """(variant, env) -> seed -> run folder, from the grid's status.csv (finished runs only)."""
+    """(variant, env) -> seed -> run folder, finished runs only: from the grid's status.csv, or
+    where that is not committed from experiment.yaml's runs whose eval.csv reaches their
+    config's last training step."""
     found: dict[tuple[str, str], dict[int, Path]] = {}
+    if not (out / "status.csv").is_file():
+        for run in yaml.safe_load((out / "experiment.yaml").read_text())["runs"]:
+            folder = Path(run["run_dir"])
+            config = yaml.safe_load((folder / "config.yaml").read_text())
+            curve = read_curve(folder / "eval.csv") if (folder / "eval.csv").is_file() else {}
+            if curve and max(curve) >= int(config["training_steps"]):
+                found.setdefault((run["variant"], config["env_id"]), {})[int(run["seed"])] = folder
+        return found
     with open(out / "status.csv", newline="") as f:
         for row in csv.DictReader(f):
             if row["status"] == "finished":
