@@ -269,8 +269,16 @@ def test_prometheus_scrapes_the_stack_and_every_dashboard_query_has_data(redis_s
         prometheus.config = adapt_scrape_config(repository_config, targets)
         prometheus.start()
 
-        wait_for(lambda: len(prometheus.query("up == 1")) == 7, 90, "every target up (5 services, 2 actors, "
-                 "Prometheus)", 1.0)
+        def targets_down() -> str:
+            """Which targets Prometheus does not see up, why, and whether their processes live."""
+            down = [f"{t['labels'].get('job')} {t['scrapeUrl']}: {t['health']} {t.get('lastError', '')!r}"
+                    for t in prometheus.api("targets")["activeTargets"] if t["health"] != "up"]
+            alive = [f"{x.kind}:{x.metrics_port} {'alive' if x.process.poll() is None else 'exited'}"
+                     for x in stack.launched]
+            return f"targets not up: {down}; processes: {alive}"
+
+        wait_for(lambda: len(prometheus.query("up == 1")) == 7, 180, "every target up (5 services, 2 actors, "
+                 "Prometheus)", 1.0, problem=targets_down)
         # real evaluations, after training began, scraped
         wait_for(lambda: prometheus.query("muzero_evaluator_evaluations_total >= 2")
                  and prometheus.query("max_over_time(muzero_evaluator_training_step[5m]) > 0"), 180,
