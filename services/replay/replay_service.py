@@ -124,6 +124,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         # object the embedded trainer asks; answered to the actors, learner and reanalysers
         self.schedule = RunSchedule(config)
         self.schedule_resumed = False  # from Redis, once, at the first rebuild
+        self.saved_counts: dict | None = None  # what save_schedule last wrote
         self.lock = threading.Lock()  # the index
         # sampling first (issue 32): at most this many AddGames decode and check games at once;
         # the rest wait off the GIL, so that a SampleBatch competes with a few threads for it,
@@ -193,7 +194,10 @@ class ReplayServicer(pb_grpc.ReplayServicer):
         Raises StoreUnavailable."""
         with self.lock:
             counts = self.schedule.counts()
+        if counts == self.saved_counts:  # an idle replay writes nothing every 2 s
+            return
         self.store.save_schedule(counts)
+        self.saved_counts = counts
 
     def _rebuild_locked(self) -> None:
         # counts P:positions where a Redis written by older code lacks it, before the next write
@@ -211,6 +215,7 @@ class ReplayServicer(pb_grpc.ReplayServicer):
                 self._skip_stored(game_id, exc)
         had = self.buffer.num_games
         self.buffer, self.tail, self.epoch = index, tail, epoch
+        self.saved_counts = None  # Redis may have lost them with the games: write them again
         self.needs_rebuild = False
         self._learn_step(max((e.training_step for e in index.games.values()), default=None))
         self._refresh_gauges()
