@@ -252,7 +252,8 @@ def test_a_killed_up_takes_its_processes_with_it_and_a_restart_stores_each_game_
     an actor had acknowledged is stored once, each game was added once (no id handed out twice)."""
     from muzero_bench.chaos import ACTOR_SUMMARY, check_store
 
-    command = own_up_command(tmp_path, 100_000)
+    # a window no run here fills: every game added stays, so added == stored checks each was added once
+    command = own_up_command(tmp_path, 100_000, ["replay_buffer_size=1000000"])
     first = UpProcess(command, tmp_path, "first")
     acknowledged: dict[str, int] = {}
     pids: list[int] = []
