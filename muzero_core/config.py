@@ -164,6 +164,11 @@ class MuZeroConfig:
     # eval_reference.csv; 0: off.
     reference_eval_interval: int = key(0, "run", "the reference code's test episode every N steps; 0: off")
     checkpoint_interval: int = key(1000, "run", "training steps between checkpoints")
+    # services with replay shards: an actor keeps its shard through a restart this long, then
+    # sends its games to the live shards (a shorter wait moves games sooner after a real loss,
+    # a longer one rides out slower restarts)
+    shard_gone_after_s: float = key(
+        60.0, "run", "seconds an actor's replay shard may be away before its games go to another")
     seed: int = key(0, "run", "random seed")
     # `muzero train` only: acting, reanalysis and learning take turns in one thread in a fixed
     # order, torch's deterministic kernels, checkpoints carry the games in progress: the same
@@ -268,7 +273,7 @@ def _validate(c: MuZeroConfig) -> None:
     for name in ("exploration_fraction", "reanalyze_fraction", "priority_beta"):
         _check(0.0 <= getattr(c, name) <= 1.0, name, f"must be in [0, 1], got {getattr(c, name)}")
     for name in ("lr_init", "dirichlet_alpha", "pb_c_init", "pb_c_base", "lr_decay_rate",
-                 "max_abs_return"):
+                 "max_abs_return", "shard_gone_after_s"):
         _check(getattr(c, name) > 0, name, f"must be positive, got {getattr(c, name)}")
     for name in ("weight_decay", "value_loss_weight", "max_grad_norm", "reconstruction_weight",
                  "consistency_weight", "priority_alpha", "train_steps_per_env_step",

@@ -67,7 +67,8 @@ class ActorService:
             self.picker = ShardPicker(
                 membership, settings.actor_id, actor_ticket(registry, settings.actor_id),
                 lambda address: pb_grpc.ReplayStub(
-                    connect(address, settings.security, settings.max_message_bytes)))
+                    connect(address, settings.security, settings.max_message_bytes)),
+                gone_after_s=self.config.shard_gone_after_s)
         else:
             self.replay = ctx.replay_stub()
         self.pending: queue.Queue[pb.Game | None] = queue.Queue(maxsize=MAX_PENDING_GAMES)

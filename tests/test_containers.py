@@ -1,8 +1,9 @@
 """The container stack for real, on this machine's Docker engine: `muzero images` builds every
-image offline, then docker-compose.yml runs with 8 actors (and, shorter, the same stack on a
-one-node Swarm). Checked through the stack's own health checks, its own Prometheus (DNS service
-discovery of every replica) and its own Redis; the learner, Redis and an actor are killed or
-restarted on the way. Skipped, with the reason, only where no engine can be started."""
+image offline, then docker-compose.yml runs with 8 actors and 2 replay shards (`--scale actor=8
+--scale replay=2`, nothing else set). Checked through the stack's own health checks, its own
+Prometheus (DNS service discovery of every replica) and its own Redis; an actor, the learner, a
+shard and Redis are killed or restarted on the way. The same stack on Swarm: the three-node test
+(test_swarm_nodes.py). Skipped, with the reason, only where no engine can be started."""
 
 from __future__ import annotations
 
@@ -35,18 +36,23 @@ from container_helpers import (
     wait_until,
 )
 
-# the container tier: image builds, a compose stack and a one-node Swarm on a Docker engine
+# the container tier: image builds and a compose stack on a Docker engine
 pytestmark = pytest.mark.slow
 
 BIN = Path(sys.executable).parent
 ACTORS = 8
 PREFIX = "muzero"
+SHARDS = 2
+PREFIXES = {0: PREFIX, 1: f"{PREFIX}-shard1"}  # the games of slot 0 and slot 1 in Redis
+# an actor's shard away this long is given up (the default, 60 s, would make the test wait)
+GONE_AFTER_S = 20.0
 SERVICES = ("redis", "replay", "learner", "evaluator", "reanalyze", "actor", "prometheus")
 # CartPole with a small search and network work: training starts within a minute of the actors;
 # a window far larger than the games of the test, so that nothing is evicted while we count
 SMALL_SET = ("num_simulations=8 num_envs=2 batch_size=32 unroll_steps=5 td_steps=10 "
              "min_replay_positions=200 eval_interval=50 eval_episodes=1 checkpoint_interval=50 "
-             "max_episode_steps=100 training_steps=1000000 replay_buffer_size=1000000")
+             "max_episode_steps=100 training_steps=1000000 replay_buffer_size=1000000 "
+             f"shard_gone_after_s={GONE_AFTER_S:g}")
 OFFLINE_OVERRIDE = REPO / "deploy" / "compose.offline.yml"
 RESUMED = re.compile(r"resumed from checkpoint: step (\d+), weights version (\d+)")
 
@@ -168,8 +174,17 @@ def wait_for_training(port: int, actor_ips: set[str], timings: dict[str, float],
     wait_until(lambda: version() > first, 120, "the weights version growing")
 
 
+def all_games_by_actor(redis: str) -> dict[str, int]:
+    """Games stored per actor id over every shard's prefix."""
+    found: dict[str, int] = {}
+    for prefix in PREFIXES.values():
+        for name, n in games_by_actor(redis, prefix).items():
+            found[name] = found.get(name, 0) + n
+    return found
+
+
 def kill_an_actor_mid_game(actor: dict, redis: str) -> None:
-    """SIGKILL while it plays: every game replay acknowledged to it is in Redis."""
+    """SIGKILL while it plays: every game replay acknowledged to it is in Redis (in either shard)."""
     host = actor["Config"]["Hostname"]  # the actor's id in Redis is "<hostname>-<pid>"
     wait_until(lambda: metric_in_container(actor["Id"], 9104, "muzero_actor_games_pushed_total") >= 3,
                120, "the actor's acknowledged games")
@@ -178,7 +193,7 @@ def kill_an_actor_mid_game(actor: dict, redis: str) -> None:
                "the actor playing")
     acknowledged = metric_in_container(actor["Id"], 9104, "muzero_actor_games_pushed_total")
     docker("kill", "--signal", "KILL", actor["Id"])
-    stored = sum(n for name, n in games_by_actor(redis, PREFIX).items() if name.startswith(f"{host}-"))
+    stored = sum(n for name, n in all_games_by_actor(redis).items() if name.startswith(f"{host}-"))
     print(f"containers: actor {host} SIGKILLed: {acknowledged:.0f} games acknowledged, {stored} in Redis",
           flush=True)
     assert stored >= acknowledged >= 3
@@ -210,34 +225,160 @@ def kill_the_learner(project: ComposeProject, up: list[str]) -> None:
 
 
 def restart_redis(project: ComposeProject, redis: str) -> None:
-    """Its append-only file on the volume keeps every game; replay stores new ones after."""
-    before = int(redis_cli(redis, "LLEN", f"{PREFIX}:order"))
+    """Its append-only file on the volume keeps every shard's games; both store new ones after."""
+    before = {slot: stored(redis, slot) for slot in PREFIXES}
     project.run("restart", "redis", timeout=120)
     wait_until(lambda: health(inspect([redis])[0]) == "healthy", 120, "redis healthy again")
-    after = int(redis_cli(redis, "LLEN", f"{PREFIX}:order"))
-    print(f"containers: redis restarted: {before} games before, {after} after", flush=True)
-    assert after >= before > 0
-    wait_until(lambda: int(redis_cli(redis, "LLEN", f"{PREFIX}:order")) > after, 180,
+    after = {slot: stored(redis, slot) for slot in PREFIXES}
+    print(f"containers: redis restarted: games per shard {before} before, {after} after", flush=True)
+    assert all(after[slot] >= before[slot] > 0 for slot in PREFIXES), (before, after)
+    wait_until(lambda: sum(stored(redis, slot) for slot in PREFIXES) > sum(after.values()), 180,
                "new games after the restart")
 
 
-def test_compose_stack_with_8_actors_trains_survives_kills_and_leaves_nothing(image_variables) -> None:
+def healthy_sharded_stack(project: ComposeProject) -> bool:
+    current = inspect(project.containers())
+    names = [s["Config"]["Labels"]["com.docker.compose.service"] for s in current]
+    return (sorted(set(names)) == sorted(SERVICES) and names.count("actor") == ACTORS
+            and names.count("replay") == SHARDS and all(health(s) == "healthy" for s in current))
+
+
+def slot_of(replay: str) -> int:
+    return int(metric_in_container(replay, 9101, "muzero_replay_shard_slot"))
+
+
+def sampled(replay: str) -> float:
+    return metric_in_container(replay, 9101, "muzero_replay_batches_sampled_total")
+
+
+def stored(redis: str, slot: int) -> int:
+    return int(redis_cli(redis, "LLEN", f"{PREFIXES[slot]}:order"))
+
+
+def game_keys(redis: str, slot: int) -> set[str]:
+    return set(redis_cli(redis, "HKEYS", f"{PREFIXES[slot]}:keys").split())
+
+
+def learner_problem(learner: str, reason: str) -> float:
+    return metric_in_container(learner, 9102, f'muzero_health_problem{{reason="{reason}"}}')
+
+
+def actor_logs(project: ComposeProject, tail: str = "all") -> dict[str, str]:
+    """Each actor container's log, stdout and stderr together."""
+    logs = {}
+    for actor in project.containers("actor"):
+        done = docker("logs", "--tail", tail, actor, check=False)
+        logs[actor] = done.stdout + done.stderr
+    return logs
+
+
+def shard_problem(project: ComposeProject, redis: str) -> str:
+    """What each shard stores and where each actor sends its games (its log's last pick)."""
+    lines = [f"stored: { {s: stored(redis, s) for s in PREFIXES} }"]
+    for actor, log in actor_logs(project, tail="400").items():
+        picks = [line for line in log.splitlines()
+                 if "replay shard" in line or "replay unavailable" in line or "Error" in line]
+        lines.append(f"actor {actor[:12]}: " + " | ".join(picks[-4:]))
+    return "\n".join(lines)
+
+
+def moved_actors(project: ComposeProject) -> int:
+    """How many actors logged leaving shard 1 for good (shard_registry.ShardPicker)."""
+    return sum("shard 1 is gone" in log for log in actor_logs(project).values())
+
+
+def both_shards_serve(project: ComposeProject, redis: str, prometheus_port: int, network: str) -> None:
+    """Games in both, batches from both, Prometheus scraping both, `muzero status` listing both."""
+    replays = project.containers("replay")
+    wait_until(lambda: all(stored(redis, s) > 0 for s in PREFIXES), 240, "games in both shards",
+               problem=lambda: shard_problem(project, redis))
+    wait_until(lambda: all(sampled(r) > 0 for r in replays), 240, "batches from both shards")
+    replay_ips = set().union(*(container_ip(s, network) for s in inspect(replays)))
+    assert len(replay_ips) == SHARDS
+    wait_until(lambda: job_scraped(prometheus_port, "replay", replay_ips), 120,
+               "Prometheus scraping both replay shards",
+               problem=lambda: json.dumps(prometheus_query(prometheus_port, 'up{job="replay"}')))
+    status = subprocess.run([str(BIN / "muzero"), "status", "--prometheus",
+                             f"http://127.0.0.1:{prometheus_port}"], capture_output=True, text=True,
+                            timeout=60)
+    assert all(ip in status.stdout for ip in replay_ips), status.stdout + status.stderr
+
+
+def kill_a_shard(project: ComposeProject, redis: str, prometheus_port: int, victim: str) -> None:
+    """SIGKILL the replica of slot 1: the learner names it away and trains on from slot 0; away
+    past shard_gone_after_s its actors move to slot 0 (a game in flight sent on only if it had
+    not landed in slot 1); `docker start` brings the same container back, on whatever address:
+    it holds slot 1 again, with its games, and gets games and serves batches again."""
+    games_before = stored(redis, 1)
+    docker("kill", "--signal", "KILL", victim)
+    killed = time.monotonic()
+    (learner,) = project.containers("learner")
+    wait_until(lambda: learner_problem(learner, "replay_shard_away") == 1, 120,
+               "the learner naming shard 1 away")
+
+    def training_step() -> float:
+        return prometheus_value(prometheus_port, "muzero_learner_training_step") or 0
+
+    step = training_step()
+    wait_until(lambda: training_step() > step + 20, 240, "training going on while shard 1 is down")
+    time.sleep(max(0.0, killed + GONE_AFTER_S + 5 - time.monotonic()))
+    wait_until(lambda: moved_actors(project) > 0, 60, "an actor of shard 1 moving to shard 0",
+               problem=lambda: shard_problem(project, redis))
+    # `docker start`, not `up`: compose's `up` refuses while the learner, which names the shard
+    # away (degraded), may be unhealthy; a no-op where the restart policy was first
+    docker("start", victim)
+    wait_until(lambda: health(inspect([victim])[0]) == "healthy", 300, "shard 1 healthy again")
+    assert slot_of(victim) == 1
+    assert metric_in_container(victim, 9101, "muzero_replay_games") >= games_before
+    after = stored(redis, 1)
+    wait_until(lambda: stored(redis, 1) > after, 240, "new games in shard 1 after its restart",
+               problem=lambda: shard_problem(project, redis))
+    wait_until(lambda: sampled(victim) > 0, 240, "shard 1 serving batches again")
+    wait_until(lambda: learner_problem(learner, "replay_shard_away") == 0, 120,
+               "the learner taking shard 1 back")
+
+
+def every_acknowledged_game_stored_once(project: ComposeProject, redis: str) -> None:
+    """Acknowledged first, then what is stored: every acknowledged game is there, in one shard."""
+    acknowledged = sum(metric_in_container(a, 9104, "muzero_actor_games_pushed_total")
+                       for a in project.containers("actor"))
+    keys = {slot: game_keys(redis, slot) for slot in PREFIXES}
+    print(f"containers: {acknowledged:.0f} games acknowledged by the running actors, stored "
+          f"{ {s: len(k) for s, k in keys.items()} }", flush=True)
+    both = keys[0] & keys[1]
+    if both:
+        print(shard_problem(project, redis), flush=True)
+    assert not both, f"{len(both)} games stored in both shards, e.g. {sorted(both)[:5]}"
+    assert len(keys[0]) + len(keys[1]) >= acknowledged > 0
+
+
+def test_compose_stack_with_8_actors_and_2_shards_trains_survives_kills_and_leaves_nothing(
+        image_variables) -> None:
+    """`docker compose up --scale actor=8 --scale replay=2`, nothing else set: every container
+    healthy, Prometheus scraping every replica, training; both shards get games and serve
+    batches; an actor, the learner, a shard and Redis killed or restarted in turn, each coming
+    back as it should; then every game an actor had acknowledged is stored, in one shard only,
+    and `down -v` leaves nothing of the project."""
     timings: dict[str, float] = {}
     prometheus_port = free_port()
     project = ComposeProject(f"muzero-test-{uuid.uuid4().hex[:6]}",
                              stack_env(image_variables, PROMETHEUS_PORT=str(prometheus_port)),
                              files=[OFFLINE_OVERRIDE])
-    up = ["up", "-d", "--no-build", "--scale", f"actor={ACTORS}"]
+    up = ["up", "-d", "--no-build", "--scale", f"actor={ACTORS}", "--scale", f"replay={SHARDS}"]
     try:
         started = time.monotonic()
         project.run(*up, timeout=600)
         measured(timings, "up returned", started)
-        wait_until(lambda: healthy_stack(project, SERVICES, ACTORS), 480,
-                   "every container healthy by its health check",
+        wait_until(lambda: healthy_sharded_stack(project), 480, "every container healthy by its health check",
                    problem=lambda: not_healthy(project.containers()))
         measured(timings, "every container healthy", started)
+        by_slot = {slot_of(r): r for r in project.containers("replay")}
+        assert sorted(by_slot) == [0, 1]
+        (redis,) = project.containers("redis")
+        assert set(redis_cli(redis, "SMEMBERS", f"{PREFIX}:shard-slots").split()) == {"0", "1"}
+        network = f"{project.name}_default"
         actor_states = inspect(project.containers("actor"))
-        actor_ips = set().union(*(container_ip(s, f"{project.name}_default") for s in actor_states))
+        actor_ips = set().union(*(container_ip(s, network) for s in actor_states))
         assert len(actor_ips) == ACTORS
         wait_for_training(prometheus_port, actor_ips, timings, started)
 
@@ -246,103 +387,19 @@ def test_compose_stack_with_8_actors_trains_survives_kills_and_leaves_nothing(im
         assert [n for n, b in published.items() if b] == [n for n in published if "prometheus" in n]
         assert {b["HostIp"] for bindings in published.values() for b in bindings} == {"127.0.0.1"}
 
-        (redis,) = project.containers("redis")
-        assert int(redis_cli(redis, "LLEN", f"{PREFIX}:order")) > 0, "no game in Redis"
+        both_shards_serve(project, redis, prometheus_port, network)
+        measured(timings, "both shards serving", started)
         kill_an_actor_mid_game(actor_states[0], redis)
         kill_the_learner(project, up)
+        measured(timings, "learner resumed", started)
+        kill_a_shard(project, redis, prometheus_port, by_slot[1])
+        measured(timings, "shard 1 back", started)
         restart_redis(project, redis)
+        measured(timings, "redis restarted", started)
+        every_acknowledged_game_stored_once(project, redis)
         print(f"containers: compose timings {json.dumps(timings)}", flush=True)
     finally:
         down = project.run("down", "-v", "--remove-orphans", "--timeout", "20", check=False, timeout=300)
     assert down.returncode == 0, down.stderr
     leftovers = project_leftovers(f"com.docker.compose.project={project.name}")
     assert leftovers == {"container": [], "network": [], "volume": []}, leftovers
-
-
-# Swarm -------------------------------------------------------------------------------------------
-
-SWARM_ACTORS = 8
-
-
-def swarm_state() -> str:
-    return docker("info", "--format", "{{.Swarm.LocalNodeState}}").stdout.strip()
-
-
-def stack_containers(stack: str) -> list[str]:
-    label = f"label=com.docker.stack.namespace={stack}"
-    return docker("ps", "-aq", "--no-trunc", "--filter", label).stdout.split()
-
-
-def services_converged(stack: str, wanted: dict[str, int]) -> bool:
-    """Every service has its replicas running, and each running task's container is healthy."""
-    listing = docker("service", "ls", "--filter", f"label=com.docker.stack.namespace={stack}",
-                     "--format", "{{.Name}} {{.Replicas}}").stdout.split("\n")
-    replicas = {line.split()[0].removeprefix(f"{stack}_"): line.split()[1] for line in listing if line}
-    if replicas != {name: f"{n}/{n}" for name, n in wanted.items()}:
-        return False
-    running = [s for s in inspect(stack_containers(stack)) if s["State"]["Running"]]
-    return len(running) == sum(wanted.values()) and all(health(s) == "healthy" for s in running)
-
-
-@pytest.fixture
-def swarm(engine):
-    """A one-node Swarm for the test, left again afterwards, with the networks it made."""
-    if swarm_state() != "inactive":
-        pytest.skip(f"this engine is already in a Swarm ({swarm_state()}): the test will not touch it")
-    networks_before = set(docker("network", "ls", "-q").stdout.split())
-    docker("swarm", "init", "--advertise-addr", "127.0.0.1")
-    try:
-        yield
-    finally:
-        docker("swarm", "leave", "--force", check=False)
-        for network in set(docker("network", "ls", "-q").stdout.split()) - networks_before:
-            docker("network", "rm", network, check=False)  # docker_gwbridge, made by `swarm init`
-
-
-def test_swarm_stack_converges_with_8_actor_replicas_and_trains(image_variables, swarm, tmp_path) -> None:
-    sys.path.insert(0, str(REPO / "deploy"))
-    try:
-        import swarm_stack
-    finally:
-        sys.path.remove(str(REPO / "deploy"))
-    stack_file = tmp_path / "stack.yml"
-    swarm_stack.write_stack_file(stack_file, without=["grafana"])
-    stack = f"mzswarm{uuid.uuid4().hex[:6]}"
-    prometheus_port = free_port()
-    env = stack_env(image_variables, PROMETHEUS_PORT=str(prometheus_port), MUZERO_ACTORS=str(SWARM_ACTORS))
-    timings: dict[str, float] = {}
-    wanted = {name: 1 for name in SERVICES} | {"actor": SWARM_ACTORS}
-    try:
-        started = time.monotonic()
-        docker("stack", "deploy", "--resolve-image", "never", "-c", str(stack_file), stack, env=env)
-        wait_until(lambda: services_converged(stack, wanted), 300, "the stack converged, every task healthy",
-                   problem=lambda: docker("service", "ls").stdout + not_healthy(stack_containers(stack)))
-        measured(timings, "swarm: converged and healthy", started)
-        actors = [s for s in inspect(stack_containers(stack)) if s["State"]["Running"]
-                  and s["Config"]["Labels"].get("com.docker.swarm.service.name") == f"{stack}_actor"]
-        actor_ips = set().union(*(container_ip(s, f"{stack}_default") for s in actors))
-        assert len(actor_ips) == SWARM_ACTORS
-        wait_until(lambda: actors_scraped(prometheus_port, actor_ips), 180,
-                   "Prometheus scraping the 8 actor tasks through DNS (dnsrr)")
-        measured(timings, "swarm: 8 actors scraped", started)
-
-        def version() -> float:
-            return prometheus_value(prometheus_port, "muzero_learner_weights_version") or 0
-
-        first = wait_until(version, 300, "a weights version")
-        wait_until(lambda: version() > first and (prometheus_value(
-            prometheus_port, "muzero_learner_training_step") or 0) > 0, 400, "training: the version growing")
-        measured(timings, "swarm: training", started)
-        (redis,) = [s["Id"] for s in inspect(stack_containers(stack)) if s["State"]["Running"]
-                    and s["Config"]["Labels"].get("com.docker.swarm.service.name") == f"{stack}_redis"]
-        assert int(redis_cli(redis, "LLEN", f"{PREFIX}:order")) > 0, "no game in Redis"
-        print(f"containers: swarm timings {json.dumps(timings)}", flush=True)
-    finally:
-        docker("stack", "rm", stack, check=False)
-        label = f"com.docker.stack.namespace={stack}"
-        wait_until(lambda: not any(project_leftovers(label)[k] for k in ("container", "network")), 180,
-                   "the stack's containers and network gone", interval=2)
-        volumes = project_leftovers(label)["volume"]  # `stack rm` keeps them
-        if volumes:
-            docker("volume", "rm", *volumes)
-    assert project_leftovers(label) == {"container": [], "network": [], "volume": []}

@@ -1,5 +1,5 @@
 """Issue 32 item 4, the container test's run as local processes (what the deploy files start,
-without Docker): two replays started identically on one Redis prefix, a learner and four actors
+without Docker): two replays started identically on one Redis prefix, a learner and two actors
 given one replay address and the Redis URL in their environment, as compose gives them. Both
 shards get games and serve batches; one is SIGKILLed: the learner names it away and trains on
 from the other; restarted on another port it takes its slot, and games, back, gets games and
@@ -16,7 +16,7 @@ from service_helpers import metric, start_service, wait_for
 
 from services.shards.shard_registry import slot_prefix
 
-pytestmark = pytest.mark.slow  # six processes, ~2 minutes on two cores
+pytestmark = pytest.mark.slow  # five processes on two cores
 
 COMMON = ["min_replay_positions=100", "replay_buffer_size=100000"]
 
@@ -52,8 +52,8 @@ def test_two_shards_by_identical_replicas_train_and_survive_a_killed_shard(tmp_p
         learner = start_service("learner", tmp_path / "learner", replay_port=replays[0].grpc_port,
                                 overrides=COMMON, env=env)
         services.append(learner)
-        # four actors: their tickets split them two per slot (shard_registry.ticket_slot)
-        ids = [f"actor-{i}" for i in range(4)]
+        # two actors: their tickets give them one slot each (shard_registry.ticket_slot)
+        ids = [f"actor-{i}" for i in range(2)]
         actors = [start_service("actor", tmp_path / name, replay_port=replays[0].grpc_port,
                                 learner_port=learner.grpc_port, overrides=COMMON, env=env,
                                 extra=["--actor-id", name], name=name) for name in ids]

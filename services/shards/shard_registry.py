@@ -369,7 +369,7 @@ def ticket_slot(ticket: int, slots: list[int]) -> int:
     return ordered[ticket % len(ordered)]
 
 
-GONE_AFTER_S = 60.0  # an actor's slot without a live lease this long is gone: the actor moves
+GONE_AFTER_S = 60.0  # the default of config shard_gone_after_s: a slot without a live lease this long is gone
 
 
 class ShardPicker:
