@@ -197,10 +197,12 @@ def kill_an_actor_mid_game(actor: dict, redis: str) -> None:
     print(f"containers: actor {host} SIGKILLed: {acknowledged:.0f} games acknowledged, {stored} in Redis",
           flush=True)
     assert stored >= acknowledged >= 3
+    docker("start", actor["Id"])  # back to 8 (a no-op where the restart policy was first)
 
 
-def kill_the_learner(project: ComposeProject, up: list[str]) -> None:
-    """SIGKILL, `up -d`: it resumes from its checkpoint volume, step and version going on."""
+def kill_the_learner(project: ComposeProject) -> None:
+    """SIGKILL, `docker start`: it resumes from its checkpoint volume, step and version going on.
+    (Not `up -d`, which waits for every healthy dependency again: a minute on 2 cores.)"""
     (learner,) = project.containers("learner")
     wait_until(lambda: checkpoint_steps(learner), 180, "a learner checkpoint")
     step_before = metric_in_container(learner, 9102, "muzero_learner_training_step")
@@ -208,7 +210,7 @@ def kill_the_learner(project: ComposeProject, up: list[str]) -> None:
     newest = max(checkpoint_steps(learner))
     killed_at = datetime.now(UTC).strftime("%Y-%m-%dT%H:%M:%S.%fZ")
     project.run("kill", "-s", "SIGKILL", "learner")
-    project.run(*up, timeout=600)
+    docker("start", learner)  # the same container, its volume
     resumed = wait_until(lambda: RESUMED.findall(learner_log_since(learner, killed_at)), 180,
                          "the learner's resume line", problem=lambda: learner_log_since(learner, killed_at))
     step, version = map(int, resumed[-1])
@@ -390,7 +392,7 @@ def test_compose_stack_with_8_actors_and_2_shards_trains_survives_kills_and_leav
         both_shards_serve(project, redis, prometheus_port, network)
         measured(timings, "both shards serving", started)
         kill_an_actor_mid_game(actor_states[0], redis)
-        kill_the_learner(project, up)
+        kill_the_learner(project)
         measured(timings, "learner resumed", started)
         kill_a_shard(project, redis, prometheus_port, by_slot[1])
         measured(timings, "shard 1 back", started)

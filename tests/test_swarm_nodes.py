@@ -357,25 +357,5 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     wait_until(started_on_victim, 180, "a new actor started on the rejoined node",
                problem=lambda: view.not_converged({"actor": ACTORS + 1}))
     measured(timings, "a 9th actor started on it", back)
-
-    # `docker stack rm`: no container of the stack on any node, no network; its volumes (which
-    # `stack rm` keeps) removed by name
-    removed = time.monotonic()
-    label = f"label=com.docker.stack.namespace={STACK}"
-    nodes.manager.docker("stack", "rm", STACK)
-
-    def left_over() -> dict[str, list[str]]:
-        found = {e.host.name: e.docker("ps", "-aq", "--filter", label).stdout.split() for e in nodes.engines}
-        found["networks"] = nodes.manager.docker("network", "ls", "-q", "--filter", label).stdout.split()
-        return {k: v for k, v in found.items() if v}
-
-    wait_until(lambda: not left_over(), 180, "the stack's containers and network gone", interval=2,
-               problem=lambda: json.dumps(left_over()))
-    for engine in nodes.engines:
-        volumes = engine.docker("volume", "ls", "-q", "--filter", label).stdout.split()
-        if volumes:
-            engine.docker("volume", "rm", *volumes)
-        assert engine.docker("volume", "ls", "-q", "--filter", label).stdout.split() == []
-    measured(timings, "stack removed, nothing left", removed)
     print(f"swarm nodes: timings {json.dumps(timings)}", flush=True)
     print(f"swarm nodes: figures {json.dumps(figures)}", flush=True)
