@@ -49,7 +49,7 @@ from muzero_bench.load_generator import (
 )
 from muzero_core.config import MuZeroConfig, load_config
 from muzero_core.game import GameRecord
-from muzero_core.networks import NetworkShape
+from muzero_core.network_shape import NetworkShape
 from services.launcher import service_command
 from services.runtime.local_redis import LocalRedis
 from services.runtime.parent_death import die_with_parent
@@ -349,7 +349,8 @@ def weights_latency(config: MuZeroConfig, followers: int, seconds: float, per_s:
 
     publisher = threading.Thread(target=publish)
     gate = new_gate()
-    load = FollowerLoad(address, fingerprint.SerializeToString(), expected, gate, seconds + 2.0)
+    load = FollowerLoad(address, fingerprint.SerializeToString(), shape.parameter_layout(), gate,
+                        seconds + 2.0)
     jobs = [(run_follower, load) for _ in range(followers)]
     try:
         results = run_in_processes(jobs, gate, followers, timeout=seconds + 120, on_go=publisher.start)

@@ -21,7 +21,7 @@ from services.shards.replay_shards import NotDrawn, ShardedSampler
 from services.shards.shard_assignment import replay_addresses
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
-from services.wire.codec import decode_batch, decode_state_dict, encode_array
+from services.wire.codec import decode_batch, decode_weights, encode_array
 
 ADD_GAMES = "/muzero.v1.Replay/AddGames"
 GAME_FIELD, FINGERPRINT_FIELD, KEY_FIELD = 2, 1, 1
@@ -256,17 +256,14 @@ def _run_sharded_sampler(load: SamplerLoad) -> dict:
 class FollowerLoad:
     address: str
     fingerprint: bytes
-    expected: dict  # name -> numpy array of the state dict (shapes to decode into)
+    layout: dict[str, tuple[int, ...]]  # NetworkShape.parameter_layout(): what to decode into
     gate: StartGate
     seconds: float
 
 
 def run_follower(load: FollowerLoad) -> dict:
     """Watches the weights stream as an actor does and notes when each version arrived (decoded)."""
-    import torch
-
     fingerprint = pb.ConfigFingerprint.FromString(load.fingerprint)
-    expected = {k: torch.from_numpy(v) for k, v in load.expected.items()}
     channel = own_channel(load.address)
     watch = channel.unary_stream("/muzero.v1.Parameters/WatchWeights",
                                  request_serializer=pb.GetWeightsRequest.SerializeToString,
@@ -277,7 +274,7 @@ def run_follower(load: FollowerLoad) -> dict:
     stream = watch(pb.GetWeightsRequest(fingerprint=fingerprint, since_version=0), timeout=load.seconds)
     try:
         for reply in stream:
-            decode_state_dict(reply.tensors, expected)
+            decode_weights(reply.tensors, load.layout)
             arrivals[int(reply.version)] = time.monotonic()
     except grpc.RpcError as exc:
         if exc.code() != grpc.StatusCode.DEADLINE_EXCEEDED:

@@ -32,7 +32,7 @@ from muzero_core.config import REFERENCE_EVAL_CSV, MuZeroConfig, from_dict, read
 from muzero_core.inference import InferenceWeights
 from muzero_core.learner import Learner
 from muzero_core.loss import TERMS
-from muzero_core.networks import NetworkShape
+from muzero_core.network_shape import NetworkShape
 from muzero_core.replay_buffer import ReplayBuffer
 from muzero_core.schedule import RunSchedule
 from muzero_core.search import params_from_config

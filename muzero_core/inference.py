@@ -1,19 +1,23 @@
 """The network's inference path for the search: the weights of `MuZeroNetwork` run in compiled
 (numba) loops. At these sizes (16-unit layers) a torch call costs ~500 us of overhead while the
-arithmetic takes a few; compiled loops make the search bound by arithmetic instead.
+arithmetic takes a few; compiled loops make the search bound by arithmetic instead. Nothing
+here imports torch: an actor, the evaluator and reanalysis run on weights decoded to arrays.
 
 `tests/test_inference.py` keeps this in step with the torch module on random inputs."""
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from collections.abc import Mapping
+from typing import TYPE_CHECKING, NamedTuple
 
 import numba as nb
 import numpy as np
 
-from muzero_core.networks import MuZeroNetwork
-from muzero_core.support import bin_values
-from muzero_core.value_scaling import EPS
+from muzero_core.network_shape import SEARCHED, NetworkShape
+from muzero_core.value_scaling import EPS, bin_values_array
+
+if TYPE_CHECKING:  # torch is imported by the learner, not by the processes that only search
+    from muzero_core.networks import MuZeroNetwork
 
 JIT = {"cache": True, "nogil": True, "fastmath": True, "error_model": "numpy"}
 
@@ -40,22 +44,29 @@ class InferenceWeights(NamedTuple):
     value_bin_values: np.ndarray
 
 
-def export_weights(network: MuZeroNetwork) -> InferenceWeights:
-    """A copy of the network's weights in the layout the compiled code reads."""
+def weights_from_arrays(shape: NetworkShape, state: Mapping[str, np.ndarray]) -> InferenceWeights:
+    """A copy of a state dict's arrays (shape.parameter_layout's names) in the layout the
+    compiled code reads: each linear layer's weight transposed to [in, out], float32."""
     parts: dict[str, tuple[np.ndarray, ...]] = {}
-    for name, linears in network.layers().items():
-        parts[f"{name}_w"] = tuple(
-            np.ascontiguousarray(m.weight.detach().cpu().numpy().T, dtype=np.float32) for m in linears)
+    for name in SEARCHED:
+        layers = range(len(shape.layer_sizes()[name]) - 1)
+        parts[f"{name}_w"] = tuple(np.ascontiguousarray(np.asarray(state[f"{name}.{2 * i}.weight"]).T,
+                                                        dtype=np.float32) for i in layers)
         # np.array copies: a CPU tensor's .numpy() shares its memory, so without the copy the
         # biases (contiguous already, unlike the transposed weights) would follow the training
-        parts[f"{name}_b"] = tuple(
-            np.array(m.bias.detach().cpu().numpy(), dtype=np.float32, copy=True) for m in linears)
-    shape = network.shape
+        parts[f"{name}_b"] = tuple(np.array(state[f"{name}.{2 * i}.bias"], dtype=np.float32, copy=True)
+                                   for i in layers)
     return InferenceWeights(**parts, reward_support_size=shape.reward_support_size,
                             value_support_size=shape.value_support_size,
                             value_space=shape.support_space == "value",
-                            reward_bin_values=bin_values(shape.reward_support_size).numpy(),
-                            value_bin_values=bin_values(shape.value_support_size).numpy())
+                            reward_bin_values=bin_values_array(shape.reward_support_size).astype(np.float32),
+                            value_bin_values=bin_values_array(shape.value_support_size).astype(np.float32))
+
+
+def export_weights(network: MuZeroNetwork) -> InferenceWeights:
+    """A copy of a torch network's weights in the layout the compiled code reads."""
+    state = {name: tensor.detach().cpu().numpy() for name, tensor in network.state_dict().items()}
+    return weights_from_arrays(network.shape, state)
 
 
 @nb.njit(**JIT)

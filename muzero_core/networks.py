@@ -7,28 +7,12 @@ training (autograd) path; `inference.py` runs the same weights in compiled code 
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import torch
 from torch import nn
 
-from muzero_core.config import MuZeroConfig
+from muzero_core.network_shape import SEARCHED, NetworkShape
 
-
-@dataclass(frozen=True)
-class NetworkShape:
-    observation_dim: int
-    action_count: int
-    state_dim: int
-    hidden: tuple[int, ...]
-    reward_support_size: int
-    value_support_size: int
-    support_space: str = "transformed"  # how both heads are written and read (support.py)
-
-    @classmethod
-    def from_config(cls, config: MuZeroConfig, observation_dim: int, action_count: int) -> NetworkShape:
-        return cls(observation_dim, action_count, config.state_dim, tuple(config.hidden),
-                   config.reward_support_size, config.value_support_size, config.support_space)
+__all__ = ["MuZeroNetwork", "NetworkShape", "mlp", "scale_state"]
 
 
 def mlp(sizes: list[int]) -> nn.Sequential:
@@ -51,14 +35,13 @@ class MuZeroNetwork(nn.Module):
     def __init__(self, shape: NetworkShape) -> None:
         super().__init__()
         self.shape = shape
-        hidden = list(shape.hidden)
-        s, a = shape.state_dim, shape.action_count
-        self.representation = mlp([shape.observation_dim, *hidden, s])
-        self.dynamics = mlp([s + a, *hidden, s])
-        self.reward = mlp([s, *hidden, 2 * shape.reward_support_size + 1])
-        self.value = mlp([s, *hidden, 2 * shape.value_support_size + 1])
-        self.policy = mlp([s, *hidden, a])
-        self.reconstruction = mlp([s, *hidden, shape.observation_dim])
+        sizes = shape.layer_sizes()  # shape.parameter_layout() names what these hold
+        self.representation = mlp(sizes["representation"])
+        self.dynamics = mlp(sizes["dynamics"])
+        self.reward = mlp(sizes["reward"])
+        self.value = mlp(sizes["value"])
+        self.policy = mlp(sizes["policy"])
+        self.reconstruction = mlp(sizes["reconstruction"])
 
     def represent(self, observation: torch.Tensor) -> torch.Tensor:
         return scale_state(self.representation(observation))
@@ -74,5 +57,4 @@ class MuZeroNetwork(nn.Module):
 
     def layers(self) -> dict[str, list[nn.Linear]]:
         """The linear layers of each sub-network, in order, for the compiled inference path."""
-        names = ("representation", "dynamics", "reward", "value", "policy")
-        return {n: [m for m in getattr(self, n) if isinstance(m, nn.Linear)] for n in names}
+        return {n: [m for m in getattr(self, n) if isinstance(m, nn.Linear)] for n in SEARCHED}

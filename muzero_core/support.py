@@ -16,7 +16,7 @@ from __future__ import annotations
 import torch
 
 from muzero_core.config import SUPPORT_SPACES
-from muzero_core.value_scaling import EPS, transform
+from muzero_core.value_scaling import EPS, bin_values_array, transform
 
 __all__ = ["EPS", "SUPPORT_SPACES", "transform", "bin_values", "scalar_to_support",
            "support_to_scalar", "support_mean"]
@@ -30,9 +30,8 @@ def _transformed(x: torch.Tensor, size: int) -> torch.Tensor:
 
 def bin_values(size: int, dtype: torch.dtype = torch.float32,
                device: torch.device | str | None = None) -> torch.Tensor:
-    """h^-1(i) for the bins i = -size..size: the value each bin stands for."""
-    bins = torch.arange(-size, size + 1, dtype=dtype, device=device)
-    return torch.sign(bins) * (_inverse_root(bins.abs()) ** 2 - 1)
+    """h^-1(i) for the bins i = -size..size: the value each bin stands for (value_scaling's)."""
+    return torch.as_tensor(bin_values_array(size), dtype=dtype, device=device)
 
 
 def scalar_to_support(x: torch.Tensor, size: int, space: str = "transformed") -> torch.Tensor:

@@ -105,3 +105,49 @@ def test_exported_weights_are_a_copy_that_training_does_not_move() -> None:
     assert len(after) == len(before) > 0
     for old, new in zip(before, after):
         np.testing.assert_array_equal(old, new)
+
+
+def test_the_processes_that_only_search_never_import_torch() -> None:
+    """An actor, the evaluator and reanalysis decode weights to arrays and search with them: a
+    fresh interpreter that loads their services, and runs a search on received weights, has no
+    torch in sys.modules (each would carry ~180 MB and seconds of start-up for nothing)."""
+    import subprocess
+    import sys
+
+    script = """
+import sys
+import numpy as np
+import services.serve as serve
+from muzero_core.inference import initial_inference, weights_from_arrays
+from muzero_core.network_shape import NetworkShape
+for kind in ("actor", "evaluator", "reanalyze"):
+    serve.service_class(kind)
+shape = NetworkShape(4, 2, 8, (16,), 5, 20, "value")
+rng = np.random.default_rng(0)
+state = {k: rng.standard_normal(v).astype(np.float32) for k, v in shape.parameter_layout().items()}
+print(initial_inference(weights_from_arrays(shape, state), np.zeros((2, 4), np.float32))[2].shape)
+print(sorted(m for m in sys.modules if m == "torch" or m.startswith("torch.")))
+"""
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split("\n")[:2] == ["(2,)", "[]"], done.stdout
+
+
+def test_weights_from_arrays_is_the_torch_export() -> None:
+    torch.manual_seed(1)
+    shape = NetworkShape(5, 3, 8, (12, 10), 6, 9, "value")
+    net = MuZeroNetwork(shape)
+    assert shape.parameter_layout() == {k: tuple(v.shape) for k, v in net.state_dict().items()}
+    from muzero_core.inference import weights_from_arrays
+    from muzero_core.support import bin_values
+
+    exported = export_weights(net)
+    again = weights_from_arrays(shape, {k: v.numpy().copy() for k, v in net.state_dict().items()})
+    for a, b, name in zip(exported, again, exported._fields, strict=True):
+        if isinstance(a, tuple):
+            assert all(np.array_equal(x, y) and x.dtype == np.float32 for x, y in zip(a, b, strict=True)), name
+        elif isinstance(a, np.ndarray):
+            assert np.array_equal(a, b), name
+        else:
+            assert a == b, name
+    np.testing.assert_array_equal(exported.value_bin_values, bin_values(9).numpy())

@@ -8,7 +8,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-import torch
 
 from muzero_core.game import GameRecord
 from muzero_core.networks import MuZeroNetwork, NetworkShape
@@ -17,7 +16,7 @@ from services.wire.codec import (
     WireError,
     decode_array,
     decode_game,
-    decode_state_dict,
+    decode_weights,
     encode_array,
     encode_game,
     encode_state_dict,
@@ -86,15 +85,21 @@ def test_pickle_payloads_are_refused() -> None:
 def test_weights_round_trip_and_checks() -> None:
     shape = NetworkShape(4, 2, 8, (16,), 5, 20)
     net = MuZeroNetwork(shape)
-    state = decode_state_dict(encode_state_dict(net.state_dict()), MuZeroNetwork(shape).state_dict())
+    # the torch-free layout names exactly the network's parameters, with their shapes
+    assert shape.parameter_layout() == {k: tuple(v.shape) for k, v in net.state_dict().items()}
+    state = decode_weights(encode_state_dict(net.state_dict()), shape.parameter_layout())
     for name, value in net.state_dict().items():
-        torch.testing.assert_close(state[name], value)
-    other = MuZeroNetwork(NetworkShape(4, 2, 8, (32,), 5, 20)).state_dict()
+        assert state[name].dtype == np.float32
+        np.testing.assert_array_equal(state[name], value.numpy())
+    other = NetworkShape(4, 2, 8, (32,), 5, 20).parameter_layout()
     with pytest.raises(WireError, match="shape must be"):
-        decode_state_dict(encode_state_dict(net.state_dict()), other)
+        decode_weights(encode_state_dict(net.state_dict()), other)
     tensors = encode_state_dict(net.state_dict())[:-1]
     with pytest.raises(WireError, match="missing"):
-        decode_state_dict(tensors, net.state_dict())
+        decode_weights(tensors, shape.parameter_layout())
+    doubled = encode_state_dict({k: v.double() for k, v in net.state_dict().items()})
+    with pytest.raises(WireError, match="float32"):
+        decode_weights(doubled, shape.parameter_layout())
 
 
 def test_array_round_trip_dtypes() -> None:

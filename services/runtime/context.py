@@ -9,7 +9,7 @@ from dataclasses import dataclass
 import grpc
 
 from muzero_core.config import MuZeroConfig
-from muzero_core.networks import NetworkShape
+from muzero_core.network_shape import NetworkShape
 from services.runtime.grpc_runtime import ServiceRuntime, connect
 from services.runtime.settings import ServiceSettings
 from services.runtime.weights_follower import WeightsFollower

@@ -10,13 +10,13 @@ from dataclasses import dataclass
 
 import grpc
 
-from muzero_core.inference import InferenceWeights, export_weights
-from muzero_core.networks import MuZeroNetwork, NetworkShape
+from muzero_core.inference import InferenceWeights, weights_from_arrays
+from muzero_core.network_shape import NetworkShape
 from services.runtime.grpc_runtime import Backoff, refused_for_good
 from services.runtime.health_board import HealthBoard, essential_thread
 from services.wire import muzero_pb2 as pb
 from services.wire import muzero_pb2_grpc as pb_grpc
-from services.wire.codec import WireError, decode_state_dict
+from services.wire.codec import WireError, decode_weights
 
 log = logging.getLogger("muzero.weights")
 
@@ -31,7 +31,6 @@ class Snapshot:
     step: int
     training_step: int
     weights: InferenceWeights
-    network: MuZeroNetwork
 
 
 class WeightsFollower:
@@ -48,7 +47,7 @@ class WeightsFollower:
         self.newest_version = 0  # the learner's newest, as last heard
         self.first = threading.Event()
         self.heard = "no answer from the learner yet"  # what it last said, while we wait
-        self._template = MuZeroNetwork(shape)
+        self._layout = shape.parameter_layout()  # checked on every arrival, no torch needed
         self.board = board  # told when the learner refuses us or this thread dies
         self.thread = (essential_thread(board, "weights", self._run) if board is not None
                        else threading.Thread(target=self._run, name="weights", daemon=True))
@@ -113,15 +112,13 @@ class WeightsFollower:
                 continue
             if reply.updated:
                 try:
-                    state = decode_state_dict(reply.tensors, self._template.state_dict())
+                    state = decode_weights(reply.tensors, self._layout)
                 except WireError as exc:
                     log.error("ignoring malformed weights version %d: %s", reply.version, exc)
                     backoff.wait(self.stop)  # asked again at once, it would answer the same
                     continue
-                network = MuZeroNetwork(self.shape)
-                network.load_state_dict(state)
                 self.snapshot = Snapshot(reply.version, reply.step, reply.training_step,
-                                         export_weights(network), network)
+                                         weights_from_arrays(self.shape, state))
                 if not self.first.is_set():
                     log.info("first weights: version %d (training step %d)", reply.version,
                              reply.training_step)

@@ -17,7 +17,7 @@ from muzero_core.game import GameRecord
 from muzero_core.replay_buffer import Batch
 from services.wire import muzero_pb2 as pb
 
-if TYPE_CHECKING:  # torch only where weights are decoded: the learner's batch feeder never loads it
+if TYPE_CHECKING:  # torch only where weights are encoded (the learner); decoding needs none
     import torch
 
 ALLOWED_DTYPES = {"float32", "float64", "int64", "int32", "uint8", "bool"}
@@ -179,17 +179,13 @@ def encode_state_dict(state: Mapping[str, torch.Tensor]) -> list[pb.NamedTensor]
             for name, t in state.items()]
 
 
-def decode_state_dict(tensors, expected: Mapping[str, torch.Tensor]) -> dict[str, torch.Tensor]:
-    """Weights from the wire, checked name by name against the local network's state dict."""
-    import torch
+def decode_weights(tensors, layout: Mapping[str, tuple[int, ...]]) -> dict[str, np.ndarray]:
+    """Weights from the wire as float32 arrays, checked name by name against the local
+    network's layout (NetworkShape.parameter_layout: names and shapes)."""
     received = {t.name: t.tensor for t in tensors}
-    missing = sorted(set(expected) - set(received))
-    extra = sorted(set(received) - set(expected))
+    missing = sorted(set(layout) - set(received))
+    extra = sorted(set(received) - set(layout))
     if missing or extra:
         raise WireError(f"weights: missing {missing}, unexpected {extra}")
-    out = {}
-    for name, local in expected.items():
-        array = decode_array(received[name], f"weights[{name}]", str(local.dtype).removeprefix("torch."),
-                             tuple(local.shape), finite=True)
-        out[name] = torch.from_numpy(array.copy())
-    return out
+    return {name: decode_array(received[name], f"weights[{name}]", "float32", tuple(shape), finite=True)
+            for name, shape in layout.items()}
