@@ -145,7 +145,8 @@ def test_weights_from_arrays_is_the_torch_export() -> None:
     again = weights_from_arrays(shape, {k: v.numpy().copy() for k, v in net.state_dict().items()})
     for a, b, name in zip(exported, again, exported._fields, strict=True):
         if isinstance(a, tuple):
-            assert all(np.array_equal(x, y) and x.dtype == np.float32 for x, y in zip(a, b, strict=True)), name
+            pairs = zip(a, b, strict=True)
+            assert all(np.array_equal(x, y) and x.dtype == np.float32 for x, y in pairs), name
         elif isinstance(a, np.ndarray):
             assert np.array_equal(a, b), name
         else:

@@ -66,18 +66,21 @@ class WeightsFollower:
     def wait_first(self) -> Snapshot | None:
         """Block until the first weights arrive (or stop); None if stopped first. Meanwhile the
         health says so (NOT_SERVING, reason waiting_for_weights, with what the learner answers)
-        and the log repeats it every WAITING_LOG_S: a learner that never publishes is seen."""
+        and the log says it when the answer changes and every WAITING_LOG_S: a learner that
+        never publishes is seen."""
         since = time.monotonic()
-        logged = since - WAITING_LOG_S  # at once, then every WAITING_LOG_S
+        logged = since - WAITING_LOG_S  # at once, then every WAITING_LOG_S or when it changes
+        logged_heard = None
         while not self.first.wait(1.0):
             if self.stop.is_set():
                 return None
-            detail = f"no weights yet after {time.monotonic() - since:.0f} s: {self.heard}"
+            heard = self.heard
+            detail = f"no weights yet after {time.monotonic() - since:.0f} s: {heard}"
             if self.board is not None:
                 self.board.report(WAITING, detail, degraded=True)
-            if time.monotonic() - logged >= WAITING_LOG_S:
+            if time.monotonic() - logged >= WAITING_LOG_S or heard != logged_heard:
                 log.warning("waiting for the learner's first weights: %s", detail)
-                logged = time.monotonic()
+                logged, logged_heard = time.monotonic(), heard
         if self.board is not None:
             self.board.clear(WAITING)
         return self.snapshot
