@@ -274,7 +274,8 @@ def _validate(c: MuZeroConfig) -> None:
         _check(0.0 <= getattr(c, name) <= 1.0, name, f"must be in [0, 1], got {getattr(c, name)}")
     for name in ("lr_init", "dirichlet_alpha", "pb_c_init", "pb_c_base", "lr_decay_rate",
                  "max_abs_return", "shard_gone_after_s"):
-        _check(getattr(c, name) > 0, name, f"must be positive, got {getattr(c, name)}")
+        _check(math.isfinite(getattr(c, name)) and getattr(c, name) > 0, name,
+               f"must be positive and finite, got {getattr(c, name)}")
     for name in ("weight_decay", "value_loss_weight", "max_grad_norm", "reconstruction_weight",
                  "consistency_weight", "priority_alpha", "train_steps_per_env_step",
                  "rate_limit_slack"):

@@ -50,10 +50,10 @@ def weights_from_arrays(shape: NetworkShape, state: Mapping[str, np.ndarray]) ->
     parts: dict[str, tuple[np.ndarray, ...]] = {}
     for name in SEARCHED:
         layers = range(len(shape.layer_sizes()[name]) - 1)
-        parts[f"{name}_w"] = tuple(np.ascontiguousarray(np.asarray(state[f"{name}.{2 * i}.weight"]).T,
-                                                        dtype=np.float32) for i in layers)
         # np.array copies: a CPU tensor's .numpy() shares its memory, so without the copy the
-        # biases (contiguous already, unlike the transposed weights) would follow the training
+        # arrays would follow the training (a transpose of a [1, n] weight is contiguous too)
+        parts[f"{name}_w"] = tuple(np.array(np.asarray(state[f"{name}.{2 * i}.weight"]).T, dtype=np.float32,
+                                            order="C", copy=True) for i in layers)
         parts[f"{name}_b"] = tuple(np.array(state[f"{name}.{2 * i}.bias"], dtype=np.float32, copy=True)
                                    for i in layers)
     return InferenceWeights(**parts, reward_support_size=shape.reward_support_size,

@@ -43,7 +43,6 @@ ORPHAN_POLL_S = 0.5
 ORPHAN_EXIT_S = 5.0
 
 
-
 def service_class(kind: str) -> type:
     """The service's class, imported for that kind alone: only the learner loads torch, so an
     actor (of which there are many) starts in a third of the time and ~180 MB less memory."""

@@ -96,3 +96,10 @@ def test_a_config_file_may_group_its_keys_by_section(tmp_path) -> None:
     path.write_text("agent:\n  discount: 0.9\ndiscount: 0.8\n")
     with pytest.raises(ConfigError, match="'discount' is given twice"):
         load_config(str(path))
+
+
+def test_an_actor_never_waits_for_ever_for_its_shard() -> None:
+    assert load_config("cartpole", ["shard_gone_after_s=5"]).shard_gone_after_s == 5.0
+    for bad in ("inf", "0", "nan"):
+        with pytest.raises(ConfigError, match="shard_gone_after_s"):
+            load_config("cartpole", [f"shard_gone_after_s={bad}"])

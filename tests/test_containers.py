@@ -135,13 +135,6 @@ def checkpoint_steps(learner: str) -> list[int]:
     return [int(s) for s in re.findall(r"step_(\d+)\.pt", listing)]
 
 
-def healthy_stack(project: ComposeProject, services: tuple[str, ...], actors: int) -> bool:
-    current = inspect(project.containers())
-    names = [s["Config"]["Labels"]["com.docker.compose.service"] for s in current]
-    return (sorted(set(names)) == sorted(services) and names.count("actor") == actors
-            and all(health(s) == "healthy" for s in current))
-
-
 def not_healthy(ids: list[str]) -> str:
     return "\n".join(f"{s['Name']}: {health(s)}" for s in inspect(ids) if health(s) != "healthy")
 
