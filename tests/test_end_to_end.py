@@ -41,8 +41,11 @@ def test_every_service_in_its_own_process(redis_server, tmp_path) -> None:
     stack.start()
     try:
         for launched in stack.launched:
-            wait_for(lambda x=launched: health_status(x.grpc_port) == SERVING, 90,
-                     f"{launched.name} SERVING")
+            # six processes start at once on 2 cores: 180 s, as the other stacks' tests allow
+            # (a CI run on a slow sitting passed 90 s with an actor not yet serving; it says why)
+            wait_for(lambda x=launched: health_status(x.grpc_port) == SERVING, 180,
+                     f"{launched.name} SERVING",
+                     problem=lambda x=launched: x.log_path.read_text(errors="replace")[-3000:])
         learner = stack.find("learner")
         first_version = wait_for(
             lambda: metric(scrape(learner.metrics_port), "muzero_learner_weights_version"), 60,
