@@ -48,8 +48,9 @@ def weights_from_arrays(shape: NetworkShape, state: Mapping[str, np.ndarray]) ->
     """A copy of a state dict's arrays (shape.parameter_layout's names) in the layout the
     compiled code reads: each linear layer's weight transposed to [in, out], float32."""
     parts: dict[str, tuple[np.ndarray, ...]] = {}
+    sizes = shape.layer_sizes()
     for name in SEARCHED:
-        layers = range(len(shape.layer_sizes()[name]) - 1)
+        layers = range(len(sizes[name]) - 1)
         # np.array copies: a CPU tensor's .numpy() shares its memory, so without the copy the
         # arrays would follow the training (a transpose of a [1, n] weight is contiguous too)
         parts[f"{name}_w"] = tuple(np.array(np.asarray(state[f"{name}.{2 * i}.weight"]).T, dtype=np.float32,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import torch
 from torch import nn
 
-from muzero_core.network_shape import SEARCHED, NetworkShape
+from muzero_core.network_shape import NetworkShape
 
 __all__ = ["MuZeroNetwork", "NetworkShape", "mlp", "scale_state"]
 
@@ -54,7 +54,3 @@ class MuZeroNetwork(nn.Module):
     def predict(self, state: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
         """f: (policy logits, value logits)."""
         return self.policy(state), self.value(state)
-
-    def layers(self) -> dict[str, list[nn.Linear]]:
-        """The linear layers of each sub-network, in order, for the compiled inference path."""
-        return {n: [m for m in getattr(self, n) if isinstance(m, nn.Linear)] for n in SEARCHED}

@@ -31,7 +31,7 @@ def _transformed(x: torch.Tensor, size: int) -> torch.Tensor:
 def bin_values(size: int, dtype: torch.dtype = torch.float32,
                device: torch.device | str | None = None) -> torch.Tensor:
     """h^-1(i) for the bins i = -size..size: the value each bin stands for (value_scaling's)."""
-    return torch.as_tensor(bin_values_array(size), dtype=dtype, device=device)
+    return torch.tensor(bin_values_array(size), dtype=dtype, device=device)  # a copy: the array is cached
 
 
 def scalar_to_support(x: torch.Tensor, size: int, space: str = "transformed") -> torch.Tensor:

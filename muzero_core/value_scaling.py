@@ -4,6 +4,7 @@ numpy so that the config, and the processes that only search (they decode the he
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -15,6 +16,7 @@ def transform(x: float) -> float:
     return math.copysign(math.sqrt(abs(x) + 1) - 1, x) + EPS * x
 
 
+@functools.lru_cache(maxsize=16)
 def bin_values_array(size: int) -> np.ndarray:
     """h^-1(i) for the bins i = -size..size, in float64 (cast by the caller): the one definition
     of the values the bins stand for, for support.py's torch code and inference.py's compiled
@@ -23,4 +25,6 @@ def bin_values_array(size: int) -> np.ndarray:
     bins = np.arange(-size, size + 1, dtype=np.float64)
     c = np.abs(bins) + 1 + EPS
     root = 2 * c / (np.sqrt(1 + 4 * EPS * c) + 1)
-    return np.sign(bins) * (root ** 2 - 1)
+    values = np.sign(bins) * (root ** 2 - 1)
+    values.flags.writeable = False  # cached: the loss asks for it every step
+    return values
