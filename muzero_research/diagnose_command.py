@@ -2,7 +2,8 @@
 each run's newest checkpoint (the computation is muzero_core/diagnostics.py) and write
 diagnostics.csv, diagnostics.md and three plots: consistency.png, prediction.png and
 reconstruction.png; and the value and reward predictions where the stored games end, by how they
-ended (muzero_core/endings.py), in endings.csv and diagnostics.md.
+ended (muzero_core/endings.py), in endings.csv and diagnostics.md; there too, each run's data
+budget (muzero_research/data_budget.py: decisions, frames, samples per update).
 
 Runs with the same label (by default the paper's name of their variant,
 e.g. all seeds of l^g + l^c) are averaged, with their std across runs."""
@@ -17,6 +18,7 @@ from pathlib import Path
 
 from muzero_core import csv_rows
 from muzero_core.config import ConfigError, MuZeroConfig
+from muzero_research.data_budget import run_budget
 
 SAMPLES = 1000
 
@@ -142,6 +144,7 @@ def _markdown(groups: dict[str, list[dict]], runs: list[RunDiagnostics]) -> str:
              "- reconstruction: MSE of h^-1(s^k_t) against o_{t+k} (in brackets: of h^-1(h(o_{t+k})))",
              "", "| run | label | checkpoint step | K |", "| --- | --- | --- | --- |"]
     lines += [f"| {r.run_dir} | {r.label} | {r.step} | {r.config.unroll_steps} |" for r in runs]
+    lines += _budget_lines(runs)
     for label, rows in groups.items():
         untrained = all(r.config.reconstruction_weight == 0 for r in runs if r.label == label)
         note = " (h^-1 untrained: w_g = 0)" if untrained else ""
@@ -157,6 +160,23 @@ def _markdown(groups: dict[str, list[dict]], runs: list[RunDiagnostics]) -> str:
     lines += _comparison_lines(comparisons(runs))
     lines += _ending_lines(runs)
     return "\n".join(lines) + "\n"
+
+
+def _budget_lines(runs: list[RunDiagnostics]) -> list[str]:
+    """Per run, the data it learnt from (muzero_research/data_budget.py, as `muzero report`'s Data
+    budget): decisions at its metrics.csv's last row, frames, samples per update."""
+    lines = ["", "## Data budget", "",
+             "What each run learnt from: decisions (the agent's environment steps, the last env_steps "
+             "of its metrics.csv), frames (decisions x the action repeat) and samples per update (the "
+             "batch size of its config.yaml).", "",
+             "| run | label | decisions | frames | samples per update |", "| --- | --- | --- | --- | --- |"]
+    for r in runs:
+        budget = run_budget(r.run_dir)
+        decisions = "no metrics.csv" if budget.decisions is None else f"{budget.decisions:,}"
+        frames = "–" if budget.frames is None else f"{budget.frames:,}"
+        batch = "–" if budget.samples_per_update is None else str(budget.samples_per_update)
+        lines.append(f"| {r.run_dir} | {r.label} | {decisions} | {frames} | {batch} |")
+    return lines
 
 
 def _ending_lines(runs: list[RunDiagnostics]) -> list[str]:

@@ -32,6 +32,7 @@ import numpy as np
 from muzero_cli.run_info import RUN_INFO_KEY, commit_of, recorded_commit
 from muzero_core import csv_rows
 from muzero_core.config import ConfigError, MuZeroConfig, from_dict, read_yaml
+from muzero_research.data_budget import run_budget
 from muzero_research.experiments import run_files
 from muzero_research.experiments.grid import markdown_label, paper_label, plot_label
 from muzero_research.experiments.layout import Curve, CurveSet, find_curve_sets, read_curve, seed_statistics
@@ -303,28 +304,12 @@ def _compute_rows(items: list[CurveSet]) -> list[str]:
     return rows
 
 
-def _run_budget(run: dict[str, Any]) -> tuple[int | None, int | None, int | None]:
-    """(decisions, frames, samples per update) of one run: its recorded env steps (variant.yaml)
-    or its metrics.csv's last row; the action repeat and batch size from its config.yaml."""
-    decisions = run.get("env_steps")
-    run_dir = Path(str(run.get("run_dir", ""))) if run.get("run_dir") else None
-    if decisions is None and run_dir is not None:
-        last = run_files.last_field(run_dir / "metrics.csv", "env_steps")  # archived or not
-        decisions = int(last) if last else None
-    repeat = batch = None
-    if run_dir is not None and (run_dir / "config.yaml").is_file():
-        values = read_yaml(run_dir / "config.yaml")
-        repeat, batch = int(values.get("action_repeat", 1)), int(values.get("batch_size", 0)) or None
-    frames = int(decisions) * repeat if decisions is not None and repeat is not None else None
-    return (int(decisions) if decisions is not None else None), frames, batch
-
-
 def _budget_rows(items: list[CurveSet]) -> list[str]:
     """The data each variant's runs had: decisions (the agent's environment steps), frames
     (decisions x action_repeat) and samples per update (the batch size), means over its runs."""
     rows = []
     for item in items:
-        budgets = [_run_budget(r) for r in item.meta.get("runs", [])]
+        budgets = [run_budget(r.get("run_dir"), r.get("env_steps")) for r in item.meta.get("runs", [])]
         decisions = [d for d, _, _ in budgets if d is not None]
         if not decisions:
             continue

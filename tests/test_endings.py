@@ -1,6 +1,6 @@
 """Predictions where episodes end (`muzero diagnose`'s Endings): each stored game named by how it
 ended, the targets at o_T and o_{T-1} as the episode's end defines them, the predictions those
-of the network itself; and `muzero diagnose` writing them for a trained run."""
+of the network itself; and `muzero diagnose` writing them, and its data budget, for a trained run."""
 
 from __future__ import annotations
 
@@ -10,8 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 import torch
+import yaml
 from cli_helpers import muzero
 
+from muzero_cli.main import main
 from muzero_core.config import load_config
 from muzero_core.endings import ending_of, ending_predictions
 from muzero_core.game import GameRecord
@@ -96,7 +98,22 @@ def test_diagnose_writes_the_endings_of_a_trained_run(tmp_path: Path) -> None:
     fell = [r for r in rows if r["ending"] == "fell"]
     assert fell and float(fell[0]["reward_target_before"]) == 1.0
     assert float(fell[0]["value_target_at_end"]) == 0.0
-    assert "## Endings" in (run / "diagnostics" / "diagnostics.md").read_text()
+    text = (run / "diagnostics" / "diagnostics.md").read_text()
+    assert "## Endings" in text
+    # the data budget, from the run's own files: decisions at metrics.csv's last env_steps, frames
+    # = decisions x action_repeat, samples per update = the batch size
+    with open(run / "metrics.csv") as f:
+        decisions = int(list(csv.DictReader(f))[-1]["env_steps"])
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    frames, batch = decisions * int(config["action_repeat"]), int(config["batch_size"])
+    assert decisions > 0 and batch == 16
+    assert f"| {run} | MuZero | {decisions:,} | {frames:,} | {batch} |" in text, \
+        text[text.find("## Data budget"):]
+    # a run without its metrics.csv says so rather than a number
+    (run / "metrics.csv").unlink()
+    assert main(["diagnose", str(run), "--samples", "10"]) == 0
+    assert f"| {run} | MuZero | no metrics.csv | – | {batch} |" in \
+        (run / "diagnostics" / "diagnostics.md").read_text()
 
 
 def test_how_often_windows_start_one_decision_before_the_end() -> None:
