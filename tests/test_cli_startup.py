@@ -26,3 +26,19 @@ def test_probe_commands_do_not_import_heavy_modules(argv: list[str]) -> None:
     code, loaded = done.stdout.strip().splitlines()[-1].split(" ", 1)
     assert code == "1", done.stdout  # nothing answers at port 1: unhealthy, not a crash
     assert loaded == "[]", f"{argv[0]} imported {loaded}"
+
+
+def test_the_health_probe_imports_only_what_it_asks_with() -> None:
+    """Every container runs `muzero health` every 15 s: it imports gRPC and its health stubs, not
+    numpy, the config or the services' settings, which the rest of the command's parser needs
+    (three times the probe's CPU: 0.6 s against 0.2 s a probe here)."""
+    script = ("import sys\nfrom muzero_cli.main import main\n"
+              "code = main(['health', '--address', '127.0.0.1:1', '--timeout', '0.2'])\n"
+              "print(code, [m for m in ('numpy', 'yaml', 'muzero_core.config', 'services.runtime.settings')"
+              " if m in sys.modules])\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip().splitlines()[-1] == "1 []", done.stdout
+    usage = subprocess.run([sys.executable, "-m", "muzero_cli.main", "health", "--nosuch"],
+                           capture_output=True, text=True, timeout=120)
+    assert usage.returncode == 2 and "muzero health" in usage.stderr and "--nosuch" in usage.stderr
