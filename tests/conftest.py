@@ -1,9 +1,15 @@
-"""Shared fixtures: small networks and configs for fast tests."""
+"""Shared fixtures: small networks and configs for fast tests; the Docker engine and the images
+that the container tests share, the images built while the other tests run."""
 
 from __future__ import annotations
 
+import shutil
+import tempfile
+from pathlib import Path
+
 import pytest
 import torch
+from container_helpers import Engine, ImageBuild, NoEngine, engine_answers
 
 from muzero_core.config import MuZeroConfig, load_config
 from muzero_core.networks import MuZeroNetwork, NetworkShape
@@ -29,3 +35,56 @@ def redis_server(tmp_path_factory):
     server = RedisServer(tmp_path_factory.mktemp("redis")).start()
     yield server
     server.stop()
+
+
+IMAGE_BUILD = pytest.StashKey[ImageBuild]()
+IMAGE_FOLDER = pytest.StashKey[Path]()
+
+
+def uses_images(item: pytest.Item) -> bool:
+    return "image_variables" in getattr(item, "fixturenames", ())
+
+
+@pytest.hookimpl(trylast=True)  # after -m and -k have deselected: only the tests that will run
+def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config,
+                                  items: list[pytest.Item]) -> None:
+    """The container tests go last, and where an engine already answers `muzero images` starts
+    now: the images build (minutes on a fresh machine) while the other tests run."""
+    container = [item for item in items if uses_images(item)]
+    if not container:
+        return
+    items[:] = [item for item in items if not uses_images(item)] + container
+    if not config.option.collectonly and engine_answers():
+        folder = Path(tempfile.mkdtemp(prefix="muzero-test-images-"))
+        config.stash[IMAGE_FOLDER] = folder
+        config.stash[IMAGE_BUILD] = ImageBuild.start(folder)
+
+
+def pytest_unconfigure(config: pytest.Config) -> None:
+    build = config.stash.get(IMAGE_BUILD, None)
+    if build is not None:
+        build.stop()  # a run cut short before the container tests: no build left behind
+    folder = config.stash.get(IMAGE_FOLDER, None)
+    if folder is not None:
+        shutil.rmtree(folder, ignore_errors=True)
+
+
+@pytest.fixture(scope="session")
+def docker_engine(tmp_path_factory):
+    """The engine that answers, or a dockerd started for the session (and stopped after it)."""
+    try:
+        engine = Engine.obtain(tmp_path_factory.mktemp("dockerd"))
+    except NoEngine as exc:
+        pytest.skip(f"no Docker engine can be started here: {exc}")
+    yield engine
+    engine.stop()
+
+
+@pytest.fixture(scope="session")
+def image_variables(request, docker_engine, tmp_path_factory) -> dict[str, str]:
+    """Every image of the stack, by `muzero images` (MUZERO_IMAGE, REDIS_IMAGE, ...: their tags):
+    the build started at collection, or one started now where no engine answered then."""
+    build = request.config.stash.get(IMAGE_BUILD, None)
+    if build is None:
+        build = ImageBuild.start(tmp_path_factory.mktemp("images"))
+    return build.variables()

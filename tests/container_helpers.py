@@ -10,6 +10,7 @@ import os
 import shutil
 import signal
 import subprocess
+import sys
 import time
 import urllib.parse
 import urllib.request
@@ -201,3 +202,61 @@ def metric_in_container(container: str, port: int, name: str) -> float:
               f"'http://127.0.0.1:{port}/metrics', timeout=5).read().decode(); "
               f"print(sum(float(l.split()[-1]) for l in text.splitlines() if l.startswith('{name} ')))")
     return float(docker("exec", container, "python", "-c", script, timeout=30).stdout.strip())
+
+
+IMAGE_VARIABLES = {"MUZERO_IMAGE", "MUZERO_BASE_IMAGE", "REDIS_IMAGE", "PROMETHEUS_IMAGE"}
+# ~4-5 minutes on a fresh quiet machine; a bound, not a target: a loaded one took over 20
+IMAGE_BUILD_TIMEOUT_S = 2700
+
+
+@dataclass
+class ImageBuild:
+    """`muzero images`, the project's own command, building (or keeping) every image in a
+    process of its own. The suite starts it as soon as the tests are collected, where an engine
+    already answers, so that it builds while the process tests run (it is minutes of mostly one
+    core and the disk); the container tests, run last, wait for it."""
+    process: subprocess.Popen
+    env_file: Path
+    log_path: Path
+    started: float = field(default_factory=time.monotonic)
+
+    @classmethod
+    def start(cls, folder: Path) -> ImageBuild:
+        folder.mkdir(parents=True, exist_ok=True)
+        env_file, log_path = folder / "images.env", folder / "images.log"
+        muzero = Path(sys.executable).parent / "muzero"
+        with open(log_path, "wb") as log:
+            # below the tests in the CPU's queue: they keep their timing, the build takes what is idle
+            command = ["nice", "-n", "10", str(muzero), "images", "--env-file", str(env_file)]
+            process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
+                                       stdin=subprocess.DEVNULL, start_new_session=True)
+        return cls(process, env_file, log_path)
+
+    def output(self) -> str:
+        return self.log_path.read_text(errors="replace")
+
+    def variables(self, timeout: float = IMAGE_BUILD_TIMEOUT_S) -> dict[str, str]:
+        """Wait for the build; the image variables it wrote, each image on the engine."""
+        waited = time.monotonic()
+        try:
+            self.process.wait(timeout=max(1.0, self.started + timeout - waited))
+        except subprocess.TimeoutExpired:
+            self.stop()
+            raise AssertionError(f"muzero images ran over {timeout:.0f} s:\n"
+                                 f"{self.output()[-3000:]}") from None
+        output = self.output()
+        if self.process.returncode != 0 and "need root" in output:
+            pytest.skip(f"the offline images are not built and cannot be here: {output.strip()[-500:]}")
+        assert self.process.returncode == 0, output[-3000:]
+        print(f"containers: muzero images took {time.monotonic() - self.started:.0f} s (waited "
+              f"{time.monotonic() - waited:.0f} s for it): {output[-1500:]}", flush=True)
+        variables = dict(line.split("=", 1) for line in self.env_file.read_text().split())
+        assert set(variables) == IMAGE_VARIABLES, variables
+        for tag in variables.values():
+            docker("image", "inspect", tag)
+        return variables
+
+    def stop(self) -> None:
+        if self.process.poll() is None:
+            os.killpg(self.process.pid, signal.SIGKILL)
+            self.process.wait(timeout=60)

@@ -3,7 +3,8 @@ image offline, then docker-compose.yml runs with 8 actors and 2 replay shards (`
 --scale replay=2`, nothing else set). Checked through the stack's own health checks, its own
 Prometheus (DNS service discovery of every replica) and its own Redis; an actor, the learner, a
 shard and Redis are killed or restarted on the way. The same stack on Swarm: the three-node test
-(test_swarm_nodes.py). Skipped, with the reason, only where no engine can be started."""
+(test_swarm_nodes.py). The images: `muzero images`, once for the suite (conftest.py's
+`image_variables`). Skipped, with the reason, only where no engine can be started."""
 
 from __future__ import annotations
 
@@ -21,8 +22,6 @@ import pytest
 from container_helpers import (
     REPO,
     ComposeProject,
-    Engine,
-    NoEngine,
     compose_env,
     container_ip,
     docker,
@@ -66,35 +65,6 @@ def free_port() -> int:
 def measured(timings: dict[str, float], name: str, since: float) -> None:
     timings[name] = round(time.monotonic() - since, 1)
     print(f"containers: {name}: {timings[name]} s", flush=True)
-
-
-@pytest.fixture(scope="module")
-def engine(tmp_path_factory):
-    try:
-        engine = Engine.obtain(tmp_path_factory.mktemp("dockerd"))
-    except NoEngine as exc:
-        pytest.skip(f"no Docker engine can be started here: {exc}")
-    yield engine
-    engine.stop()
-
-
-@pytest.fixture(scope="module")
-def image_variables(engine, tmp_path_factory) -> dict[str, str]:
-    """`muzero images`, the project's own command, builds (or keeps) every image."""
-    env_file = tmp_path_factory.mktemp("images") / "images.env"
-    started = time.monotonic()
-    # ~6 minutes on a fresh quiet machine; a bound, not a target: a loaded one took over 20
-    result = subprocess.run([str(BIN / "muzero"), "images", "--env-file", str(env_file)],
-                            capture_output=True, text=True, timeout=2700)
-    if result.returncode != 0 and "need root" in result.stdout:
-        pytest.skip(f"the offline images are not built and cannot be here: {result.stdout.strip()}")
-    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-    print(f"containers: muzero images took {time.monotonic() - started:.0f} s: {result.stdout}", flush=True)
-    variables = dict(line.split("=", 1) for line in env_file.read_text().split())
-    assert set(variables) == {"MUZERO_IMAGE", "MUZERO_BASE_IMAGE", "REDIS_IMAGE", "PROMETHEUS_IMAGE"}
-    for tag in variables.values():
-        docker("image", "inspect", tag)
-    return variables
 
 
 def stack_env(image_variables: dict[str, str], **extra: str) -> dict[str, str]:

@@ -11,7 +11,6 @@ why, only where namespaces or an engine cannot be had."""
 from __future__ import annotations
 
 import json
-import subprocess
 import sys
 import time
 from collections import Counter
@@ -19,13 +18,12 @@ from pathlib import Path
 
 import pytest
 import yaml
-from container_helpers import REPO, Engine, NoEngine, compose_env, docker, prometheus_query, wait_until
+from container_helpers import REPO, compose_env, docker, prometheus_query, wait_until
 from netns_hosts import skip_without_namespaces
 from swarm_nodes import NodeEngine, SwarmNodes
 
 pytestmark = pytest.mark.slow  # the container tier: a three-node Swarm in network namespaces
 
-BIN = Path(sys.executable).parent
 STACK = "mz"
 ACTORS = 8
 PREFIX = "muzero"
@@ -59,25 +57,6 @@ ACKNOWLEDGED = ("import socket, urllib.request; text = urllib.request.urlopen("
 def measured(timings: dict[str, float], name: str, since: float) -> None:
     timings[name] = round(time.monotonic() - since, 1)
     print(f"swarm nodes: {name}: {timings[name]} s", flush=True)
-
-
-@pytest.fixture(scope="module")
-def image_variables(tmp_path_factory) -> dict[str, str]:
-    """This machine's engine builds (or keeps) every image with `muzero images`."""
-    try:
-        engine = Engine.obtain(tmp_path_factory.mktemp("dockerd"))
-    except NoEngine as exc:
-        pytest.skip(f"no Docker engine can be started here: {exc}")
-    try:
-        env_file = tmp_path_factory.mktemp("images") / "images.env"
-        result = subprocess.run([str(BIN / "muzero"), "images", "--env-file", str(env_file)],
-                                capture_output=True, text=True, timeout=1200)
-        if result.returncode != 0 and "need root" in result.stdout:
-            pytest.skip(f"the offline images are not built and cannot be here: {result.stdout.strip()}")
-        assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
-        yield dict(line.split("=", 1) for line in env_file.read_text().split())
-    finally:
-        engine.stop()
 
 
 @pytest.fixture
