@@ -16,11 +16,14 @@
 #   MUZERO_PRESET=lunarlander MUZERO_SET="reconstruction_weight=1 consistency_weight=1" docker compose up
 # Every MUZERO_* variable, Docker Swarm with this file, and Kubernetes: deploy/README.md.
 
+# replay, actors, the evaluator and reanalysis run the image without PyTorch (they search with
+# arrays; half the size to pull onto every node); the learner's adds it (deploy/Dockerfile)
 x-muzero: &muzero
-  image: ${MUZERO_IMAGE:-muzero-ssl:latest}
-  build:
+  image: ${MUZERO_SEARCH_IMAGE:-muzero-ssl-search:latest}
+  build: &muzero-build
     context: .
     dockerfile: deploy/Dockerfile
+    target: search
     args:
       BASE_IMAGE: ${MUZERO_BASE_IMAGE:-python:3.11-slim-bookworm}
   init: true
@@ -87,6 +90,10 @@ services:
 
   learner:
     <<: *muzero
+    image: ${MUZERO_IMAGE:-muzero-ssl:latest}
+    build:
+      <<: *muzero-build
+      target: learner
     command: ["learner"]
     environment:
       <<: *muzero-env

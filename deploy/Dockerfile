@@ -1,5 +1,7 @@
-# One image for every service: the argument picks it (replay, learner, actor, reanalyze, evaluator).
-#   docker build -f deploy/Dockerfile -t muzero-ssl .
+# Two images from one recipe, the services' (every one of them but the learner searches with
+# arrays and never imports PyTorch) and the learner's, which adds PyTorch:
+#   docker build -f deploy/Dockerfile --target search -t muzero-ssl-search .   # replay, actor, evaluator, reanalyze
+#   docker build -f deploy/Dockerfile -t muzero-ssl .                          # the learner (and every service)
 #   docker run --rm muzero-ssl learner --help
 # CPU torch by default. A CUDA build takes PyTorch's CUDA wheel index, and optionally a CUDA base
 # image (any base with Python 3.11, or an Ubuntu 22.04 one where apt installs it):
@@ -44,29 +46,42 @@ RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
     fi
 RUN python3.11 -m venv /opt/venv
 ENV PATH=/opt/venv/bin:$PATH
-# offline: every dependency in this layer, which only a changed wheelhouse invalidates
-RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
-      pip install --no-index --find-links /wheels /wheels/*.whl; \
-    else \
-      pip install --index-url "${TORCH_INDEX_URL}" torch==2.13.0; \
-    fi
 WORKDIR /src
-COPY pyproject.toml README.md ./
+# every dependency of pyproject.toml but torch, in one layer that only a changed wheelhouse or
+# pyproject.toml rebuilds; torch into a folder of its own, which only the learner's image adds
+COPY pyproject.toml ./
+RUN python -c "import tomllib; print('\n'.join(d for d in tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies'] if not d.startswith('torch')))" > /tmp/requirements.txt \
+    && if ls /wheels/*.whl >/dev/null 2>&1; then \
+      pip install --no-index --find-links /wheels -r /tmp/requirements.txt; \
+    else \
+      pip install -r /tmp/requirements.txt; \
+    fi
+# byte code compiled now (the images run read-only as 10001), except torch's Python 3.12-only
+# tests, under the path torch will have in the learner's image
+RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
+      pip install --no-index --find-links /wheels --target /opt/torch torch==2.13.0; \
+    else \
+      pip install --index-url "${TORCH_INDEX_URL}" --target /opt/torch torch==2.13.0; \
+    fi \
+    && rm -rf /opt/torch/bin \
+    && python -m compileall -q -x '/torch/testing/_internal/py31[2-9]' \
+         -s /opt/torch -p /opt/venv/lib/python3.11/site-packages /opt/torch
+COPY README.md ./
 COPY muzero_core ./muzero_core
 COPY muzero_cli ./muzero_cli
 COPY muzero_research ./muzero_research
 COPY services ./services
 COPY muzero_bench ./muzero_bench
-# the pinned dependencies of pyproject.toml; torch==2.13.0 is already there. Byte code compiled
-# now (the image runs read-only as 10001), except torch's Python 3.12-only test files
+# the project itself, its dependencies already there (torch is not looked for)
 RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
-      pip install --no-index --find-links /wheels .; \
+      pip install --no-index --find-links /wheels --no-deps .; \
     else \
-      pip install .; \
+      pip install --no-deps .; \
     fi \
-    && python -m compileall -q -x '/torch/testing/_internal/py31[2-9]' /opt/venv/lib
+    && python -m compileall -q /opt/venv/lib
 
-FROM base
+# what both images run: the venv without torch, the user, the health check, the settings
+FROM base AS runtime
 RUN groupadd --system --gid 10001 muzero \
     && useradd --system --uid 10001 --gid muzero --home-dir /home/muzero --create-home \
        --shell /usr/sbin/nologin muzero \
@@ -94,15 +109,6 @@ RUN printf '%s\n' \
       'exec muzero health --address "127.0.0.1:${port}" --timeout 5 "$@"' \
       > /usr/local/bin/muzero-healthcheck \
     && chmod 0755 /usr/local/bin/muzero-healthcheck
-# Numba compiles the search when a process first runs it, which costs every container of a stack
-# its first tens of seconds at once; one tiny training run here leaves the compiled code in the
-# cache for all of them (a mount over /tmp, as in deploy/k8s/, only hides it: they compile again)
-RUN NUMBA_CACHE_DIR=/tmp/numba-cache MPLCONFIGDIR=/tmp/matplotlib /opt/venv/bin/muzero train cartpole \
-      --steps 1 --quiet --out /tmp/warm-up --set num_simulations=2 --set num_envs=2 --set batch_size=4 \
-      --set unroll_steps=2 --set td_steps=2 --set min_replay_positions=8 --set max_episode_steps=20 \
-      --set eval_episodes=1 \
-    && rm -rf /tmp/warm-up /tmp/matplotlib \
-    && chown -R 10001:10001 /tmp/numba-cache
 ENV PATH=/opt/venv/bin:$PATH \
     MUZERO_BIND=0.0.0.0 \
     MUZERO_CHECKPOINT_DIR=/data/checkpoints \
@@ -110,9 +116,29 @@ ENV PATH=/opt/venv/bin:$PATH \
     NUMBA_CACHE_DIR=/tmp/numba-cache \
     MPLCONFIGDIR=/tmp/matplotlib
 WORKDIR /data
-USER 10001:10001
 EXPOSE 50051 50052 50053 50054 50055 9101 9102 9103 9104 9105
 HEALTHCHECK --interval=15s --timeout=8s --start-period=180s --retries=4 CMD ["muzero-healthcheck"]
 STOPSIGNAL SIGTERM
 ENTRYPOINT ["muzero", "serve"]
 CMD ["--help"]
+
+# Numba compiles the search when a process first runs it, which costs every container of a stack
+# its first tens of seconds at once; one tiny training run (it needs torch: the runtime with it,
+# in this throwaway stage) leaves the compiled code in a cache that both images copy. Its
+# source files are the runtime's own, so the cache holds for them (a mount over /tmp, as in
+# deploy/k8s/, only hides it: they compile again).
+FROM runtime AS warm-up
+COPY --from=build /opt/torch /opt/torch
+RUN PYTHONPATH=/opt/torch MPLCONFIGDIR=/tmp/matplotlib muzero train cartpole \
+      --steps 1 --quiet --out /tmp/warm-up --set num_simulations=2 --set num_envs=2 --set batch_size=4 \
+      --set unroll_steps=2 --set td_steps=2 --set min_replay_positions=8 --set max_episode_steps=20 \
+      --set eval_episodes=1
+
+# replay, actors, the evaluator and reanalysis: half the learner's image
+FROM runtime AS search
+COPY --from=warm-up --chown=10001:10001 /tmp/numba-cache /tmp/numba-cache
+USER 10001:10001
+
+# the learner's (and any service's): the search image and PyTorch
+FROM search AS learner
+COPY --from=build /opt/torch /opt/venv/lib/python3.11/site-packages

@@ -10,9 +10,11 @@ from pathlib import Path
 DESCRIPTION = """Builds every image docker-compose.yml needs on a machine with a Docker engine but no
 container registry (an air-gapped cluster is the same): Debian bookworm file systems made by
 debootstrap (Python 3.11; redis-server; prometheus) turned into images by `docker import`, and
-the project image from deploy/Dockerfile on that base, installing a wheelhouse built here with
-`pip wheel` (pip --no-index inside the build). Needs root, debootstrap and a reachable Debian
-mirror (--mirror; default: the one apt uses). Images whose recipe is unchanged are kept.
+the project's two images from deploy/Dockerfile on that base, installing a wheelhouse built here
+with `pip wheel` (pip --no-index inside the build): the learner's (--tag) and the other services'
+without PyTorch (the same name with -search: muzero-ssl-search:latest, half the size). Needs
+root, debootstrap and a reachable Debian mirror (--mirror; default: the one apt uses). Images
+whose recipe is unchanged are kept.
 
 Where `docker compose` does not answer (Debian's docker.io has no Compose plugin), it then links
 the compose-go package's Docker Compose binary into ~/.docker/cli-plugins.
@@ -28,9 +30,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="Debian mirror for debootstrap (default: the first one apt's sources name)")
     parser.add_argument("--rebuild", action="store_true",
                         help="build the Debian images again even when their recipe is unchanged")
-    parser.add_argument("--tag", default="muzero-ssl:latest", help="the project image's tag")
+    parser.add_argument("--tag", default="muzero-ssl:latest",
+                        help="the learner's image's tag (the other services' is the name with -search)")
     parser.add_argument("--env-file", type=Path, default=None,
-                        help="write the image variables (MUZERO_IMAGE, REDIS_IMAGE, ...) to this file")
+                        help="write the image variables (MUZERO_IMAGE, MUZERO_SEARCH_IMAGE, REDIS_IMAGE, ...)"
+                        " to this file")
     parser.add_argument("--print-env", action="store_true",
                         help="print only `export NAME=TAG` lines on stdout (logs go to stderr)")
 

@@ -270,6 +270,16 @@ def main(argv: list[str] | None = None) -> int:
     except ConfigError as exc:
         print(f"muzero: error: {exc}", file=sys.stderr)
         return 2
+    except ModuleNotFoundError as exc:
+        if exc.name != "torch":
+            raise
+        # the services' image (muzero-ssl-search) leaves PyTorch out: only training needs it
+        what = f"{args.command} {args.service}" if args.command == "serve" else args.command
+        print(f"muzero: error: `muzero {what}` needs PyTorch (torch==2.13.0), which is not installed "
+              "here: run it from the learner's image (muzero-ssl, not muzero-ssl-search) or "
+              "`pip install torch==2.13.0`",
+              file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         # whatever was interrupted has said what it kept (a checkpoint, a status file): no traceback
         print("muzero: interrupted", file=sys.stderr)

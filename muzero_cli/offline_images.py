@@ -2,8 +2,9 @@
 
 Nothing is pulled. The three base file systems come from Debian packages (`debootstrap
 --variant=minbase`, turned into images by `docker import`): Python 3.11 for the project image,
-`redis-server`, and `prometheus`. The project image is deploy/Dockerfile on that base, installing
-from a wheelhouse built here on the host (`pip wheel`), with `pip --no-index` inside the build.
+`redis-server`, and `prometheus`. The project's two images (the learner's, and the
+other services' without PyTorch) are deploy/Dockerfile on that base, installing from a wheelhouse
+built here on the host (`pip wheel`), with `pip --no-index` inside the build.
 Grafana has no Debian package, so there is no offline Grafana image: the stack runs without it.
 
 An image whose tag exists and whose recipe (packages, settings) is unchanged is kept: the cache
@@ -189,18 +190,32 @@ def build_wheelhouse(target: Path = WHEELHOUSE) -> list[str]:
     return sorted(wanted)
 
 
-def build_project_image(base: str, tag: str = PROJECT_TAG) -> None:
-    log.info("%s: docker build -f deploy/Dockerfile on %s from the wheelhouse", tag, base)
+def search_tag(project_tag: str) -> str:
+    """The services' image beside the learner's: muzero-ssl:latest -> muzero-ssl-search:latest
+    (a name of its own, so that a registry and Kustomize tell the two apart by name)."""
+    slash = project_tag.rfind("/")
+    name, colon, version = project_tag[slash + 1:].partition(":")
+    return f"{project_tag[:slash + 1]}{name}-search{colon}{version}"
+
+
+def build_project_images(base: str, tag: str = PROJECT_TAG) -> str:
+    """deploy/Dockerfile's two images: the learner's (tag) and the services' without PyTorch
+    (its `search` stage, built second from the same cached layers); returns the second's tag."""
     # the classic builder: Debian's docker.io has no buildx plugin for BuildKit
     env = {**os.environ, "DOCKER_BUILDKIT": "0"}
-    run(["docker", "build", "--quiet", "--force-rm", "-f", str(DOCKERFILE),
-         "--build-arg", f"BASE_IMAGE={base}", "-t", tag, str(REPO)], f"docker build of {tag}",
-        env=env, capture_output=True)
+    searching = search_tag(tag)
+    for target, name in (("learner", tag), ("search", searching)):
+        log.info("%s: docker build -f deploy/Dockerfile --target %s on %s from the wheelhouse", name, target,
+                 base)
+        run(["docker", "build", "--quiet", "--force-rm", "-f", str(DOCKERFILE), "--target", target,
+             "--build-arg", f"BASE_IMAGE={base}", "-t", name, str(REPO)], f"docker build of {name}",
+            env=env, capture_output=True)
+    return searching
 
 
 def build_all(*, mirror: str | None = None, rebuild: bool = False, project_tag: str = PROJECT_TAG,
               work_dir: Path | None = None) -> BuildReport:
-    """Build (or keep) the three Debian images, then the wheelhouse and the project image."""
+    """Build (or keep) the three Debian images, then the wheelhouse and the project's two images."""
     if shutil.which("docker") is None:
         raise ImageBuildError("the docker command is not installed (apt-get install docker.io)")
     engine = subprocess.run(["docker", "version", "--format", "{{.Server.Version}}"],
@@ -228,9 +243,10 @@ def build_all(*, mirror: str | None = None, rebuild: bool = False, project_tag: 
     report.seconds["wheelhouse"] = time.monotonic() - started
     log.info("wheelhouse: %d wheels", len(wheels))
     started = time.monotonic()
-    build_project_image(PYTHON.tag, project_tag)
-    report.seconds[project_tag] = time.monotonic() - started
+    searching = build_project_images(PYTHON.tag, project_tag)
+    report.seconds[f"{project_tag} and {searching}"] = time.monotonic() - started
     report.variables["MUZERO_IMAGE"] = project_tag
-    for tag in [image.tag for image in ROOTFS_IMAGES] + [project_tag]:
+    report.variables["MUZERO_SEARCH_IMAGE"] = searching
+    for tag in [image.tag for image in ROOTFS_IMAGES] + [project_tag, searching]:
         report.sizes[tag] = image_size(tag)
     return report

@@ -204,7 +204,8 @@ def metric_in_container(container: str, port: int, name: str) -> float:
     return float(docker("exec", container, "python", "-c", script, timeout=30).stdout.strip())
 
 
-IMAGE_VARIABLES = {"MUZERO_IMAGE", "MUZERO_BASE_IMAGE", "REDIS_IMAGE", "PROMETHEUS_IMAGE"}
+IMAGE_VARIABLES = {"MUZERO_IMAGE", "MUZERO_SEARCH_IMAGE", "MUZERO_BASE_IMAGE", "REDIS_IMAGE",
+                   "PROMETHEUS_IMAGE"}
 # ~4-5 minutes on a fresh quiet machine; a bound, not a target: a loaded one took over 20
 IMAGE_BUILD_TIMEOUT_S = 2700
 

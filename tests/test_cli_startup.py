@@ -42,3 +42,19 @@ def test_the_health_probe_imports_only_what_it_asks_with() -> None:
     usage = subprocess.run([sys.executable, "-m", "muzero_cli.main", "health", "--nosuch"],
                            capture_output=True, text=True, timeout=120)
     assert usage.returncode == 2 and "muzero health" in usage.stderr and "--nosuch" in usage.stderr
+
+
+@pytest.mark.parametrize("argv", [["train", "cartpole", "--steps", "1", "--out"],
+                                  ["serve", "learner", "--checkpoint-dir"]])
+def test_without_torch_training_says_which_image_has_it(argv: list[str], tmp_path) -> None:
+    """The services' image leaves PyTorch out: there the commands that train end with one line
+    naming what is missing and where it is, exit status 2, not a traceback."""
+    script = ("import sys\nsys.modules['torch'] = None  # `import torch` fails, as without it\n"
+              "from muzero_cli.main import main\n"
+              f"sys.exit(main({[*argv, str(tmp_path / 'out')]!r}))\n")
+    done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=120)
+    assert done.returncode == 2, done.stderr[-2000:]
+    last = done.stderr.strip().splitlines()[-1]
+    what = "serve learner" if argv[0] == "serve" else "train"
+    assert last.startswith(f"muzero: error: `muzero {what}` needs PyTorch"), last
+    assert "muzero-ssl-search" in last and "Traceback" not in done.stderr

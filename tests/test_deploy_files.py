@@ -12,6 +12,7 @@ import shlex
 import shutil
 import subprocess
 import sys
+import tomllib
 from pathlib import Path
 
 import pytest
@@ -94,8 +95,22 @@ def dockerfile_stages(path: Path = DOCKERFILE) -> list[list[tuple[str, str]]]:
     return stages
 
 
+def stage_named(name: str) -> list[tuple[str, str]]:
+    return next(stage for stage in dockerfile_stages() if stage[0][1].endswith(f" AS {name}"))
+
+
+def image_instructions(target: str) -> list[tuple[str, str]]:
+    """What an image built with --target gets: its stage's instructions after those of the
+    stages it is FROM, back to the base image."""
+    stage = stage_named(target)
+    parent = stage[0][1].split()[0]
+    names = {s[0][1].split()[-1] for s in dockerfile_stages() if " AS " in s[0][1]}
+    return (image_instructions(parent) if parent in names else []) + stage
+
+
 def final_stage() -> list[tuple[str, str]]:
-    return dockerfile_stages()[-1]
+    """The default target (`docker build` without --target): the learner's image."""
+    return image_instructions("learner")
 
 
 def instruction(stage: list[tuple[str, str]], name: str) -> list[str]:
@@ -157,7 +172,8 @@ def test_images_are_the_registry_ones_unless_variables_name_offline_ones() -> No
     assert services["prometheus"]["image"] == "prom/prometheus:v2.53.3"
     assert services["grafana"]["image"] == "grafana/grafana:11.3.0"
     assert services["replay"]["build"]["args"] == {"BASE_IMAGE": "python:3.11-slim-bookworm"}
-    offline = {"MUZERO_IMAGE": "muzero-ssl:offline", "MUZERO_BASE_IMAGE": "muzero-offline/python:bookworm",
+    offline = {"MUZERO_IMAGE": "muzero-ssl:offline", "MUZERO_SEARCH_IMAGE": "muzero-ssl-search:offline",
+               "MUZERO_BASE_IMAGE": "muzero-offline/python:bookworm",
                "REDIS_IMAGE": "muzero-offline/redis:bookworm",
                "PROMETHEUS_IMAGE": "muzero-offline/prometheus:bookworm", "GRAFANA_IMAGE": "my/grafana:1"}
     services = compose_config(env=offline)["services"]
@@ -165,8 +181,10 @@ def test_images_are_the_registry_ones_unless_variables_name_offline_ones() -> No
     assert services["prometheus"]["image"] == offline["PROMETHEUS_IMAGE"]
     assert services["grafana"]["image"] == offline["GRAFANA_IMAGE"]
     for name in MUZERO_SERVICES:
-        assert services[name]["image"] == offline["MUZERO_IMAGE"]
+        learner = name == "learner"
+        assert services[name]["image"] == offline["MUZERO_IMAGE" if learner else "MUZERO_SEARCH_IMAGE"]
         assert services[name]["build"]["args"] == {"BASE_IMAGE": offline["MUZERO_BASE_IMAGE"]}
+        assert services[name]["build"]["target"] == ("learner" if learner else "search")
     # Debian's redis-server refuses other containers in protected mode; the AOF goes to the volume
     command = services["redis"]["command"]
     assert command[command.index("--protected-mode") + 1] == "no"
@@ -204,7 +222,8 @@ def test_compose_services_health_ordering_and_ports() -> None:
         service = services[name]
         env = service["environment"]
         assert service["command"] == [name]
-        assert service["image"] == "muzero-ssl:latest"
+        # only the learner needs PyTorch: the others run the image without it
+        assert service["image"] == ("muzero-ssl:latest" if name == "learner" else "muzero-ssl-search:latest")
         assert service["build"]["dockerfile"] == "deploy/Dockerfile"
         assert env["MUZERO_GRPC_PORT"] == str(DEFAULT_GRPC[name])
         assert env["MUZERO_METRICS_PORT"] == str(DEFAULT_METRICS[name])
@@ -317,26 +336,45 @@ def test_hadolint_would_catch_a_bad_dockerfile(tmp_path) -> None:
     assert subprocess.run([hadolint, str(bad)], capture_output=True, timeout=60).returncode != 0
 
 
-def test_dockerfile_is_one_small_non_root_image_for_every_service() -> None:
+def test_dockerfile_makes_the_services_image_and_the_learners_with_pytorch_on_it() -> None:
     stages = dockerfile_stages()
-    assert len(stages) == 3, "base, build and the final image"
+    names = [stage[0][1].split()[-1] for stage in stages]
+    assert names == ["base", "build", "runtime", "warm-up", "search", "learner"], names
     text = DOCKERFILE.read_text()
     assert "ARG BASE_IMAGE=python:3.11-slim" in text
     assert "ARG TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu" in text
-    assert 'pip install --index-url "${TORCH_INDEX_URL}" torch==2.13.0' in text
-    final = final_stage()
-    assert final[0] == ("FROM", "base")
-    assert not any("build-essential" in a or "swig" in a for a in instruction(final, "RUN")), \
+    assert 'pip install --index-url "${TORCH_INDEX_URL}" --target /opt/torch torch==2.13.0' in text
+    runtime = stage_named("runtime")
+    assert runtime[0] == ("FROM", "base AS runtime")
+    assert not any("build-essential" in a or "swig" in a for a in instruction(runtime, "RUN")), \
         "build tools belong to the build stage"
-    assert instruction(final, "COPY") == ["--from=build /opt/venv /opt/venv"]
-    assert instruction(final, "USER") == ["10001:10001"]
-    assert entrypoint() == ["muzero", "serve"]
-    assert instruction(final, "HEALTHCHECK")[0].endswith('CMD ["muzero-healthcheck"]')
+    # the services' image: the venv without torch and the warm-up's Numba cache, nothing more
+    search = image_instructions("search")
+    cache = "--from=warm-up --chown=10001:10001 /tmp/numba-cache /tmp/numba-cache"
+    assert instruction(search, "COPY") == ["--from=build /opt/venv /opt/venv", cache]
+    # the learner's: that image and torch, in one layer on top (a node with both pulls it once)
+    torch = "--from=build /opt/torch /opt/venv/lib/python3.11/site-packages"
+    assert stage_named("learner") == [("FROM", "search AS learner"), ("COPY", torch)]
+    for image in (search, final_stage()):
+        assert instruction(image, "USER") == ["10001:10001"]
+        assert json.loads(instruction(image, "ENTRYPOINT")[-1]) == ["muzero", "serve"]
+        assert instruction(image, "HEALTHCHECK")[0].endswith('CMD ["muzero-healthcheck"]')
     env = image_env()
     assert env["MUZERO_BIND"] == "0.0.0.0"
     assert set(k for k in env if k.startswith("MUZERO_")) <= settings_variables()
-    exposed = {int(p) for p in instruction(final, "EXPOSE")[0].split()}
+    exposed = {int(p) for p in instruction(final_stage(), "EXPOSE")[0].split()}
     assert exposed == set(DEFAULT_GRPC.values()) | set(DEFAULT_METRICS.values())
+
+
+def test_the_services_image_installs_every_dependency_but_torch(tmp_path) -> None:
+    """The build's requirements line, run on pyproject.toml: every pinned dependency but torch."""
+    (run,) = [a for a in instruction(stage_named("build"), "RUN") if "tomllib" in a]
+    command = run.split(" && ")[0].replace("/tmp/requirements.txt", str(tmp_path / "requirements.txt"))
+    command = command.replace("python -c", f"{sys.executable} -c", 1)
+    subprocess.run(["sh", "-c", command], cwd=REPO, check=True)
+    wanted = tomllib.loads((REPO / "pyproject.toml").read_text())["project"]["dependencies"]
+    assert (tmp_path / "requirements.txt").read_text().split() == [d for d in wanted if d != "torch==2.13.0"]
+    assert "torch==2.13.0" in wanted and len(wanted) > 5
 
 
 def test_healthcheck_script_finds_each_service_port(tmp_path) -> None:
@@ -392,7 +430,7 @@ def test_kustomization_lists_every_manifest() -> None:
     files = {p.name for p in K8S.glob("*.yaml")} - {"kustomization.yaml"}
     assert set(kustomization["resources"]) == files
     assert kustomization["replicas"] == [{"name": "actor", "count": 8}, {"name": "replay", "count": 1}]
-    assert kustomization["images"][0]["name"] == "muzero-ssl"
+    assert [image["name"] for image in kustomization["images"]] == ["muzero-ssl", "muzero-ssl-search"]
 
 
 def test_k8s_manifests_validate_against_the_kubernetes_schemas() -> None:
@@ -425,7 +463,9 @@ def test_k8s_workloads_probe_grpc_health_and_match_the_image() -> None:
         workload = by_kind_name.get(("Deployment", name)) or by_kind_name[("StatefulSet", name)]
         pod = workload["spec"]["template"]["spec"]
         container = pod["containers"][0]
-        assert container["args"] == [name] and container["image"].startswith("muzero-ssl")
+        assert container["args"] == [name]
+        image = "muzero-ssl:latest" if name == "learner" else "muzero-ssl-search:latest"
+        assert container["image"] == image
         env = {e["name"]: e.get("value") for e in container["env"]}
         assert env["MUZERO_GRPC_PORT"] == str(DEFAULT_GRPC[name])
         assert set(env) <= settings_variables()

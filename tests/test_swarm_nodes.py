@@ -14,6 +14,7 @@ import json
 import sys
 import time
 from collections import Counter
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import pytest
@@ -237,8 +238,15 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     nodes.form_swarm()
     measured(timings, "swarm formed (3 nodes ready)", started)
     loading = time.monotonic()
-    nodes.load_images([image_variables["MUZERO_IMAGE"]], nodes.engines)
-    nodes.load_images([image_variables["REDIS_IMAGE"], image_variables["PROMETHEUS_IMAGE"]], [nodes.manager])
+    # the workers run actors only: the image without PyTorch; the manager every image (one
+    # stream, the layers the two project images share once); both at the same time
+    everything = [image_variables[name] for name in ("MUZERO_SEARCH_IMAGE", "MUZERO_IMAGE", "REDIS_IMAGE",
+                                                     "PROMETHEUS_IMAGE")]
+    with ThreadPoolExecutor(2) as pool:
+        loads = [pool.submit(nodes.load_images, [image_variables["MUZERO_SEARCH_IMAGE"]], nodes.workers),
+                 pool.submit(nodes.load_images, everything, [nodes.manager])]
+        for load in loads:
+            load.result()
     measured(timings, "images loaded into the nodes", loading)
 
     deployed = time.monotonic()

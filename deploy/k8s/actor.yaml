@@ -52,7 +52,7 @@ spec:
           type: RuntimeDefault
       containers:
       - name: actor
-        image: muzero-ssl:latest
+        image: muzero-ssl-search:latest
         imagePullPolicy: IfNotPresent
         args: [actor]
         envFrom:

@@ -46,7 +46,7 @@ spec:
           type: RuntimeDefault
       containers:
       - name: evaluator
-        image: muzero-ssl:latest
+        image: muzero-ssl-search:latest
         imagePullPolicy: IfNotPresent
         args: [evaluator]
         envFrom:

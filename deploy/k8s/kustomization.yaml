@@ -17,9 +17,14 @@ resources:
   - evaluator.yaml
   - reanalyze.yaml
   - actor.yaml
+# the learner's image and the other services' (the same build without PyTorch): a registry's
+# names and a release's tag here, both together
 images:
   - name: muzero-ssl
     newName: muzero-ssl
+    newTag: latest
+  - name: muzero-ssl-search
+    newName: muzero-ssl-search
     newTag: latest
 # Replay shards the same way: each replica of deployment/replay holds one slot (see replay.yaml);
 # `count: 2` below (or `kubectl -n muzero scale deployment/replay --replicas=2`) runs two shards

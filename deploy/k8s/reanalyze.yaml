@@ -46,7 +46,7 @@ spec:
           type: RuntimeDefault
       containers:
       - name: reanalyze
-        image: muzero-ssl:latest
+        image: muzero-ssl-search:latest
         imagePullPolicy: IfNotPresent
         args: [reanalyze]
         envFrom:

@@ -56,7 +56,7 @@ spec:
           type: RuntimeDefault
       containers:
       - name: replay
-        image: muzero-ssl:latest
+        image: muzero-ssl-search:latest
         imagePullPolicy: IfNotPresent
         args: [replay]
         envFrom:
