@@ -30,6 +30,9 @@ from services.wire.codec import decode_batch
 from services.wire.fingerprint import make_fingerprint
 
 FINGERPRINT = make_fingerprint(load_config("cartpole", ["unroll_steps=5", "td_steps=10"]), 4, 2)
+# a window far larger than any test's games: an evicted game would read as acknowledged but lost
+# (CI's run pushed 533 games through the default window of 500 once)
+WINDOW_FOR_ALL = ["min_replay_positions=1", "replay_buffer_size=1000000"]
 
 
 def replay_stub(port: int) -> tuple[grpc.Channel, pb_grpc.ReplayStub]:
@@ -46,7 +49,7 @@ def test_replay_killed_while_games_are_pushed_keeps_every_acknowledged_one(redis
     prefix = f"kill-{uuid.uuid4().hex[:8]}"
     port = None
     replay = start_service("replay", tmp_path, redis_url=redis_server.url, redis_prefix=prefix,
-                           overrides=["min_replay_positions=1"])
+                           overrides=WINDOW_FOR_ALL)
     port = replay.grpc_port
     replay.wait_serving()
     acked: dict[str, tuple[float, float]] = {}  # key -> (ack time, tag)
@@ -89,7 +92,7 @@ def test_replay_killed_while_games_are_pushed_keeps_every_acknowledged_one(redis
             before_kill = {k for k, (at, _) in acked.items() if at < killed_at}
         time.sleep(0.5)
         replay = start_service("replay", tmp_path, redis_url=redis_server.url, redis_prefix=prefix,
-                               overrides=["min_replay_positions=1"], grpc_port=port, name="replay-2")
+                               overrides=WINDOW_FOR_ALL, grpc_port=port, name="replay-2")
         replay.wait_serving()
         wait_for(lambda: len(acked) >= len(before_kill) + 40, 60, "40 more games after the restart")
     finally:
@@ -193,7 +196,7 @@ def test_redis_restart_is_survived_without_a_crash_loop(tmp_path) -> None:
     redis = RedisServer(tmp_path / "redis", appendonly=True).start()
     prefix = "restart"
     replay = start_service("replay", tmp_path, redis_url=redis.url, redis_prefix=prefix,
-                           overrides=["min_replay_positions=1"])
+                           overrides=WINDOW_FOR_ALL)
     store = store_for(redis.url, prefix)
     try:
         replay.wait_serving()
