@@ -47,23 +47,29 @@ RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
 RUN python3.11 -m venv /opt/venv
 ENV PATH=/opt/venv/bin:$PATH
 WORKDIR /src
-# every dependency of pyproject.toml but torch, in one layer that only a changed wheelhouse or
-# pyproject.toml rebuilds; torch into a folder of its own, which only the learner's image adds
+# torch (with what it needs) into a folder of its own, which only the learner's image adds: a
+# layer that only a changed wheelhouse rebuilds
+RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
+      pip install --no-compile --no-index --find-links /wheels --target /opt/torch torch==2.13.0; \
+    else \
+      pip install --no-compile --index-url "${TORCH_INDEX_URL}" --target /opt/torch torch==2.13.0; \
+    fi \
+    && rm -rf /opt/torch/bin
+# every dependency of pyproject.toml but torch, and setuptools (torch needs a recent one; the
+# venv's own is ensurepip's), in one layer that a changed wheelhouse or pyproject.toml rebuilds
 COPY pyproject.toml ./
 RUN python -c "import tomllib; print('\n'.join(d for d in tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies'] if not d.startswith('torch')))" > /tmp/requirements.txt \
+    && echo setuptools >> /tmp/requirements.txt \
     && if ls /wheels/*.whl >/dev/null 2>&1; then \
       pip install --no-index --find-links /wheels -r /tmp/requirements.txt; \
     else \
       pip install -r /tmp/requirements.txt; \
     fi
-# byte code compiled now (the images run read-only as 10001), except torch's Python 3.12-only
-# tests, under the path torch will have in the learner's image
-RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
-      pip install --no-index --find-links /wheels --target /opt/torch torch==2.13.0; \
-    else \
-      pip install --index-url "${TORCH_INDEX_URL}" --target /opt/torch torch==2.13.0; \
-    fi \
-    && rm -rf /opt/torch/bin \
+# what the venv has already goes out of torch's folder (one copy of each distribution in the
+# learner's image); byte code compiled now (the images run read-only as 10001) under the path
+# torch will have there, except torch's Python 3.12-only tests
+RUN python -c "import importlib.metadata as m, pathlib; root = pathlib.Path('/opt/torch'); key = lambda d: d.metadata['Name'].lower().replace('_', '-'); have = {key(d) for d in m.distributions()}; twice = {d.metadata['Name']: d for d in m.distributions(path=[str(root)]) if key(d) in have}; [(root / f).unlink(missing_ok=True) for d in twice.values() for f in d.files or []]; print('in the venv already:', sorted(twice))" \
+    && find /opt/torch -type d -empty -delete \
     && python -m compileall -q -x '/torch/testing/_internal/py31[2-9]' \
          -s /opt/torch -p /opt/venv/lib/python3.11/site-packages /opt/torch
 COPY README.md ./

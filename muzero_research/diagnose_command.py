@@ -172,7 +172,7 @@ def _budget_lines(runs: list[RunDiagnostics]) -> list[str]:
              "| run | label | decisions | frames | samples per update |", "| --- | --- | --- | --- | --- |"]
     for r in runs:
         budget = run_budget(r.run_dir)
-        decisions = "no metrics.csv" if budget.decisions is None else f"{budget.decisions:,}"
+        decisions = "no env_steps in a metrics.csv" if budget.decisions is None else f"{budget.decisions:,}"
         frames = "–" if budget.frames is None else f"{budget.frames:,}"
         batch = "–" if budget.samples_per_update is None else str(budget.samples_per_update)
         lines.append(f"| {r.run_dir} | {r.label} | {decisions} | {frames} | {batch} |")

@@ -54,10 +54,15 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
     if not container:
         return
     items[:] = [item for item in items if not uses_images(item)] + container
-    if not config.option.collectonly and engine_answers():
-        folder = Path(tempfile.mkdtemp(prefix="muzero-test-images-"))
-        config.stash[IMAGE_FOLDER] = folder
+    # not for --collect-only, and not in xdist's workers (each would build the same images)
+    if config.option.collectonly or hasattr(config, "workerinput") or not engine_answers():
+        return
+    folder = Path(tempfile.mkdtemp(prefix="muzero-test-images-"))
+    config.stash[IMAGE_FOLDER] = folder
+    try:
         config.stash[IMAGE_BUILD] = ImageBuild.start(folder)
+    except OSError as exc:  # the fixture starts it again and fails there, with the reason
+        print(f"conftest: muzero images did not start: {exc}")
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:

@@ -214,43 +214,45 @@ IMAGE_BUILD_TIMEOUT_S = 2700
 class ImageBuild:
     """`muzero images`, the project's own command, building (or keeping) every image in a
     process of its own. The suite starts it as soon as the tests are collected, where an engine
-    already answers, so that it builds while the process tests run (it is minutes of mostly one
-    core and the disk); the container tests, run last, wait for it."""
+    already answers, so that it builds while the process tests run (minutes of mostly one core
+    and the disk); the container tests, run last, wait for it."""
     process: subprocess.Popen
     env_file: Path
     log_path: Path
-    started: float = field(default_factory=time.monotonic)
 
     @classmethod
     def start(cls, folder: Path) -> ImageBuild:
         folder.mkdir(parents=True, exist_ok=True)
         env_file, log_path = folder / "images.env", folder / "images.log"
-        muzero = Path(sys.executable).parent / "muzero"
+        # the debootstraps and the wheelhouse at nice 10, below the tests (the Dockerfile's steps
+        # run in the engine's containers, at its priority); in pytest's process group, so that
+        # whatever stops the suite's group stops the build too
+        command = ["nice", "-n", "10", sys.executable, "-m", "muzero_cli.main", "images", "--env-file",
+                   str(env_file)]
         with open(log_path, "wb") as log:
-            # below the tests in the CPU's queue: they keep their timing, the build takes what is idle
-            command = ["nice", "-n", "10", str(muzero), "images", "--env-file", str(env_file)]
             process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                                       stdin=subprocess.DEVNULL, start_new_session=True)
+                                       stdin=subprocess.DEVNULL)
         return cls(process, env_file, log_path)
 
     def output(self) -> str:
         return self.log_path.read_text(errors="replace")
 
     def variables(self, timeout: float = IMAGE_BUILD_TIMEOUT_S) -> dict[str, str]:
-        """Wait for the build; the image variables it wrote, each image on the engine."""
+        """Wait for the build (at most `timeout` from now); the image variables it wrote, each
+        image on the engine."""
         waited = time.monotonic()
         try:
-            self.process.wait(timeout=max(1.0, self.started + timeout - waited))
+            self.process.wait(timeout=timeout)
         except subprocess.TimeoutExpired:
             self.stop()
-            raise AssertionError(f"muzero images ran over {timeout:.0f} s:\n"
+            raise AssertionError(f"muzero images ran over {timeout:.0f} s more:\n"
                                  f"{self.output()[-3000:]}") from None
         output = self.output()
         if self.process.returncode != 0 and "need root" in output:
             pytest.skip(f"the offline images are not built and cannot be here: {output.strip()[-500:]}")
         assert self.process.returncode == 0, output[-3000:]
-        print(f"containers: muzero images took {time.monotonic() - self.started:.0f} s (waited "
-              f"{time.monotonic() - waited:.0f} s for it): {output[-1500:]}", flush=True)
+        print(f"containers: waited {time.monotonic() - waited:.0f} s for muzero images: {output[-1500:]}",
+              flush=True)
         variables = dict(line.split("=", 1) for line in self.env_file.read_text().split())
         assert set(variables) == IMAGE_VARIABLES, variables
         for tag in variables.values():
@@ -258,6 +260,13 @@ class ImageBuild:
         return variables
 
     def stop(self) -> None:
-        if self.process.poll() is None:
-            os.killpg(self.process.pid, signal.SIGKILL)
+        """Ctrl-C first, so that it removes its working folders (debootstrap's file systems),
+        then SIGKILL if it is still there a minute later."""
+        if self.process.poll() is not None:
+            return
+        self.process.send_signal(signal.SIGINT)
+        try:
+            self.process.wait(timeout=60)
+        except subprocess.TimeoutExpired:
+            self.process.kill()
             self.process.wait(timeout=60)

@@ -368,3 +368,17 @@ def test_compose_stack_with_8_actors_and_2_shards_trains_survives_kills_and_leav
     assert down.returncode == 0, down.stderr
     leftovers = project_leftovers(f"com.docker.compose.project={project.name}")
     assert leftovers == {"container": [], "network": [], "volume": []}, leftovers
+
+
+def test_the_services_image_leaves_torch_out_and_the_learners_has_it(image_variables) -> None:
+    """The compose test runs replay, the actors, the evaluator and reanalysis from the search
+    image; here: torch is not in it (half the size to pull) and is in the learner's, and the
+    learner started from the wrong one says which image to take."""
+    probe = "import importlib.util; print(importlib.util.find_spec('torch') is not None)"
+    for variable, has in (("MUZERO_SEARCH_IMAGE", "False"), ("MUZERO_IMAGE", "True")):
+        found = docker("run", "--rm", "--entrypoint", "python", image_variables[variable], "-c", probe)
+        assert found.stdout.strip() == has, variable
+    search = image_variables["MUZERO_SEARCH_IMAGE"]
+    refused = docker("run", "--rm", search, "learner", check=False, timeout=180)
+    assert refused.returncode == 2, refused.stderr[-2000:]
+    assert "`muzero serve learner` needs PyTorch" in refused.stderr and "Traceback" not in refused.stderr

@@ -343,7 +343,8 @@ def test_dockerfile_makes_the_services_image_and_the_learners_with_pytorch_on_it
     text = DOCKERFILE.read_text()
     assert "ARG BASE_IMAGE=python:3.11-slim" in text
     assert "ARG TORCH_INDEX_URL=https://download.pytorch.org/whl/cpu" in text
-    assert 'pip install --index-url "${TORCH_INDEX_URL}" --target /opt/torch torch==2.13.0' in text
+    online = 'pip install --no-compile --index-url "${TORCH_INDEX_URL}" --target /opt/torch torch==2.13.0'
+    assert online in text
     runtime = stage_named("runtime")
     assert runtime[0] == ("FROM", "base AS runtime")
     assert not any("build-essential" in a or "swig" in a for a in instruction(runtime, "RUN")), \

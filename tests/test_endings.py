@@ -112,7 +112,7 @@ def test_diagnose_writes_the_endings_of_a_trained_run(tmp_path: Path) -> None:
     # a run without its metrics.csv says so rather than a number
     (run / "metrics.csv").unlink()
     assert main(["diagnose", str(run), "--samples", "10"]) == 0
-    assert f"| {run} | MuZero | no metrics.csv | – | {batch} |" in \
+    assert f"| {run} | MuZero | no env_steps in a metrics.csv | – | {batch} |" in \
         (run / "diagnostics" / "diagnostics.md").read_text()
 
 
