@@ -55,15 +55,15 @@ RUN if ls /wheels/*.whl >/dev/null 2>&1; then \
       pip install --no-compile --index-url "${TORCH_INDEX_URL}" --target /opt/torch torch==2.13.0; \
     fi \
     && rm -rf /opt/torch/bin
-# every dependency of pyproject.toml but torch, and setuptools (torch needs a recent one; the
-# venv's own is ensurepip's), in one layer that a changed wheelhouse or pyproject.toml rebuilds
+# every dependency of pyproject.toml but torch, and setuptools upgraded (torch needs a recent
+# one; the venv's own is ensurepip's), in one layer that a changed wheelhouse or pyproject.toml
+# rebuilds
 COPY pyproject.toml ./
 RUN python -c "import tomllib; print('\n'.join(d for d in tomllib.load(open('pyproject.toml', 'rb'))['project']['dependencies'] if not d.startswith('torch')))" > /tmp/requirements.txt \
-    && echo setuptools >> /tmp/requirements.txt \
     && if ls /wheels/*.whl >/dev/null 2>&1; then \
-      pip install --no-index --find-links /wheels -r /tmp/requirements.txt; \
+      pip install --no-index --find-links /wheels --upgrade setuptools -r /tmp/requirements.txt; \
     else \
-      pip install -r /tmp/requirements.txt; \
+      pip install --upgrade setuptools -r /tmp/requirements.txt; \
     fi
 # what the venv has already goes out of torch's folder (one copy of each distribution in the
 # learner's image); byte code compiled now (the images run read-only as 10001) under the path
