@@ -38,7 +38,6 @@ def redis_server(tmp_path_factory):
 
 
 IMAGE_BUILD = pytest.StashKey[ImageBuild]()
-IMAGE_FOLDER = pytest.StashKey[Path]()
 
 
 def uses_images(item: pytest.Item) -> bool:
@@ -58,10 +57,10 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
     if config.option.collectonly or hasattr(config, "workerinput") or not engine_answers():
         return
     folder = Path(tempfile.mkdtemp(prefix="muzero-test-images-"))
-    config.stash[IMAGE_FOLDER] = folder
     try:
         config.stash[IMAGE_BUILD] = ImageBuild.start(folder)
     except OSError as exc:  # the fixture starts it again and fails there, with the reason
+        shutil.rmtree(folder, ignore_errors=True)
         print(f"conftest: muzero images did not start: {exc}")
 
 
@@ -69,9 +68,7 @@ def pytest_unconfigure(config: pytest.Config) -> None:
     build = config.stash.get(IMAGE_BUILD, None)
     if build is not None:
         build.stop()  # a run cut short before the container tests: no build left behind
-    folder = config.stash.get(IMAGE_FOLDER, None)
-    if folder is not None:
-        shutil.rmtree(folder, ignore_errors=True)
+        shutil.rmtree(build.env_file.parent, ignore_errors=True)
 
 
 @pytest.fixture(scope="session")

@@ -46,6 +46,19 @@ def engine_answers() -> bool:
     return docker("version", "--format", "{{.Server.Version}}", check=False, timeout=20).returncode == 0
 
 
+def stop_process(process: subprocess.Popen, first: signal.Signals, grace_s: float = 60) -> None:
+    """`first` (the signal that lets it clean up), then SIGKILL if it is still there after
+    `grace_s`; nothing if it has ended already."""
+    if process.poll() is not None:
+        return
+    process.send_signal(first)
+    try:
+        process.wait(timeout=grace_s)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait(timeout=60)
+
+
 @dataclass
 class Engine:
     """The engine the tests use: one that already answered, or a dockerd they started (and stop)."""
@@ -78,14 +91,8 @@ class Engine:
         raise NoEngine(f"dockerd did not answer within {wait_s:.0f} s:\n{tail}")
 
     def stop(self) -> None:
-        if self.started is None or self.started.poll() is not None:
-            return
-        self.started.send_signal(signal.SIGTERM)
-        try:
-            self.started.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            self.started.kill()
-            self.started.wait(timeout=30)
+        if self.started is not None:
+            stop_process(self.started, signal.SIGTERM)
 
 
 @functools.cache
@@ -262,11 +269,4 @@ class ImageBuild:
     def stop(self) -> None:
         """Ctrl-C first, so that it removes its working folders (debootstrap's file systems),
         then SIGKILL if it is still there a minute later."""
-        if self.process.poll() is not None:
-            return
-        self.process.send_signal(signal.SIGINT)
-        try:
-            self.process.wait(timeout=60)
-        except subprocess.TimeoutExpired:
-            self.process.kill()
-            self.process.wait(timeout=60)
+        stop_process(self.process, signal.SIGINT)
