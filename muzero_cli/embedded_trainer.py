@@ -176,6 +176,9 @@ class EmbeddedTrainer:
                 for game in games:
                     self.replay.add_game(game)
                     self.schedule.stored(game.length)
+            # the share moves with every stored game too: the column says the counts' share at
+            # its row (a resumed run, which starts from the counts, writes the same rows)
+            self.shared.reanalysis_share = self.schedule.reanalysis.share()
         if self.schedule.reanalysis_block_reason() is not None:
             return
         with self.lock:

@@ -25,25 +25,26 @@ import os
 import shutil
 import signal
 import subprocess
-import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import IO, Any
 
 import yaml
-from tqdm import tqdm
 
 from muzero_cli.interrupts import stop_signals_interrupt
 from muzero_cli.run_info import recorded_commit
 from muzero_core import csv_rows
-from muzero_core.checkpoint import list_checkpoints, step_of_checkpoint
 from muzero_core.config import REFERENCE_EVAL_CSV, ConfigError, save_config
 from muzero_research.experiments import run_files
 from muzero_research.experiments.grid import RunSpec, experiment_presets, read_grid, resolve_runs
+from muzero_research.experiments.grid_progress import DONE, FAILED, RUNNING, GridProgress
 from muzero_research.experiments.layout import read_curve, write_curve_set
+from muzero_research.experiments.run_process import checkpoint_step, child_env, steps_done, train_arguments
 
 LOG_NAME = "train.log"
+PROJECT_IMAGE = "muzero-ssl:latest"  # muzero_cli.offline_images' tags, without importing it
+REDIS_IMAGE = "muzero-offline/redis:bookworm"
 POLL_S = 0.5
 STOP_GRACE_S = 120.0
 
@@ -69,22 +70,28 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="config override for every run (a variant's own keys still win)")
     parser.add_argument("--no-report", action="store_true", help="do not run `muzero report` at the end")
     parser.add_argument("--quiet", action="store_true", help="no progress bar")
+    parser.add_argument("--status", action="store_true",
+                        help="print each run's state (and, for a Swarm grid, its node and attempt) "
+                        "and the summary, then exit: nothing is started")
+    swarm = parser.add_argument_group(
+        "on a Docker Swarm", "each run a Swarm job (replicated-job) of the project image on the workers, "
+        "driven from the manager that DOCKER_HOST names; the finished runs' folders come back into "
+        "OUT as the local mode writes them (deploy/README.md, 'Experiment grids on a Swarm')")
+    swarm.add_argument("--swarm", action="store_true", help="run the grid's runs as Swarm jobs")
+    swarm.add_argument("--parallel", type=int, default=4, help="jobs at once (default 4)")
+    swarm.add_argument("--image", default=PROJECT_IMAGE,
+                       help=f"the jobs' image: the learner's, with PyTorch (default {PROJECT_IMAGE})")
+    swarm.add_argument("--redis-image", default=REDIS_IMAGE,
+                       help=f"the grid's Redis, on a manager (default {REDIS_IMAGE}, from `muzero images`)")
+    swarm.add_argument("--constraint", default="node.role == worker",
+                       help="where the jobs may run (default: node.role == worker)")
+    swarm.add_argument("--swarm-port", type=int, default=6479,
+                       help="the port the grid's Redis is published on, on its node (default 6479)")
+    swarm.add_argument("--swarm-address",
+                       help="the address this machine reaches that node at (default: the node's own)")
 
 
 # the state of one run on disk -------------------------------------------------------------------
-def steps_done(run_dir: Path) -> int:
-    value = run_files.last_field(run_dir / "metrics.csv", "step")
-    try:
-        return int(value) if value else 0
-    except ValueError:
-        return 0
-
-
-def checkpoint_step(run_dir: Path) -> int | None:
-    paths = list_checkpoints(run_dir / "checkpoints") if (run_dir / "checkpoints").is_dir() else []
-    return step_of_checkpoint(paths[-1]) if paths else None
-
-
 def is_finished(spec: RunSpec) -> bool:
     eval_csv = spec.run_dir / "eval.csv"  # kept in the folder of an archived grid, read either way
     if run_files.exists(eval_csv) and spec.config.training_steps in read_curve(eval_csv):
@@ -116,12 +123,7 @@ def plan(spec: RunSpec) -> str:
 
 
 def train_command(spec: RunSpec, how: str) -> list[str]:
-    base = [sys.executable, "-m", "muzero_cli.main", "train"]
-    if how == "resume":
-        return [*base, "--resume", str(spec.run_dir), "--steps", str(spec.config.training_steps),
-                "--quiet"]
-    config_file = spec.run_dir.with_suffix(".yaml")
-    return [*base, str(config_file), "--out", str(spec.run_dir), "--quiet"]
+    return train_arguments(spec.run_dir.with_suffix(".yaml"), spec.run_dir, spec.config.training_steps, how)
 
 
 def _prepare_fresh(spec: RunSpec) -> None:
@@ -149,14 +151,6 @@ class GridOutcome:
     interrupted: bool = False
 
 
-def _child_env() -> dict[str, str]:
-    env = dict(os.environ)
-    for name in ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS", "NUMBA_NUM_THREADS"):
-        env.setdefault(name, "1")
-    env.setdefault("PYTHONUNBUFFERED", "1")
-    return env
-
-
 def _tail(path: Path, lines: int = 15) -> str:
     try:
         return "\n".join(path.read_text(errors="replace").splitlines()[-lines:])
@@ -167,22 +161,20 @@ def _tail(path: Path, lines: int = 15) -> str:
 def run_grid(specs: list[RunSpec], jobs: int, quiet: bool = False) -> GridOutcome:
     outcome = GridOutcome()
     pending: list[tuple[RunSpec, str]] = []
+    progress = GridProgress([s.key for s in specs], sum(s.total_steps for s in specs), quiet)
     for spec in specs:
         how = plan(spec)
         if how == "finished":
             outcome.skipped.append(spec)
+            progress.states[spec.key] = DONE
+            progress.advance(spec.key, spec.total_steps)
         else:
             pending.append((spec, how))
-    total = sum(s.total_steps for s in specs)
-    done_steps = {s.key: s.total_steps for s in outcome.skipped}
-    for spec, how in pending:
-        done_steps[spec.key] = (checkpoint_step(spec.run_dir) or 0) if how == "resume" else 0
-    bar = tqdm(total=total, initial=sum(done_steps.values()), unit="step", dynamic_ncols=True,
-               disable=quiet, desc=f"{len(specs)} runs")
+            progress.advance(spec.key, (checkpoint_step(spec.run_dir) or 0) if how == "resume" else 0)
     if outcome.skipped:
-        _say(f"{len(outcome.skipped)} of {len(specs)} runs already finished: skipped")
+        progress.say(f"{len(outcome.skipped)} of {len(specs)} runs already finished: skipped")
     running: list[_Running] = []
-    env = _child_env()
+    env = child_env()
     try:
         while pending or running:
             while pending and len(running) < jobs:
@@ -193,42 +185,46 @@ def run_grid(specs: list[RunSpec], jobs: int, quiet: bool = False) -> GridOutcom
                 process = subprocess.Popen(train_command(spec, how), stdout=log, stderr=subprocess.STDOUT,
                                            env=env, start_new_session=True)
                 running.append(_Running(spec, process, log, time.monotonic()))
+                resumed = f" from step {checkpoint_step(spec.run_dir)}" if how == "resume" else ""
+                progress.change(spec.key, RUNNING, f"running {spec.key}{resumed}")
             time.sleep(POLL_S)
             for job in list(running):
                 code = job.process.poll()
-                done_steps[job.spec.key] = min(steps_done(job.spec.run_dir), job.spec.total_steps)
+                progress.advance(job.spec.key, min(steps_done(job.spec.run_dir), job.spec.total_steps))
                 if code is None:
                     continue
                 running.remove(job)
                 job.log.close()
                 wall = time.monotonic() - job.started
                 if code == 0 and is_finished(job.spec):
-                    outcome.finished.append(job.spec)
-                    done_steps[job.spec.key] = job.spec.total_steps
-                    reward = csv_rows.last_field(job.spec.run_dir / "eval.csv", "reward")
-                    _say(f"finished {job.spec.key}: final reward {float(reward or 'nan'):.1f} "
-                         f"({wall:.0f} s)")
+                    finish(outcome, progress, job.spec, wall)
                 else:
                     log_path = job.spec.run_dir / LOG_NAME
-                    outcome.failed.append((job.spec, f"exit code {code}; log {log_path}"))
-                    _say(f"FAILED {job.spec.key} (exit code {code}); the end of {log_path}:\n"
-                              f"{_tail(log_path)}")
-            bar.set_postfix(running=len(running), done=len(outcome.finished) + len(outcome.skipped),
-                            failed=len(outcome.failed), refresh=False)
-            bar.update(sum(done_steps.values()) - bar.n)
+                    fail(outcome, progress, job.spec, f"exit code {code}; log {log_path}",
+                         f"FAILED {job.spec.key} (exit code {code}); the end of {log_path}:\n"
+                         f"{_tail(log_path)}")
     except KeyboardInterrupt:
         outcome.interrupted = True
-        _say(f"interrupted: stopping {len(running)} runs (each writes a checkpoint; "
-                  "run the same command again to continue)")
+        progress.say(f"interrupted: stopping {len(running)} runs (each writes a checkpoint; "
+                     "run the same command again to continue)")
         _stop(running)
     finally:
-        bar.close()
+        progress.close()
     return outcome
 
 
-def _say(message: str) -> None:
-    """A line to stderr that does not break the progress bar."""
-    tqdm.write(message, file=sys.stderr)
+def finish(outcome: GridOutcome, progress: GridProgress, spec: RunSpec, wall: float, where: str = "") -> None:
+    """A run that ended with its final evaluation: counted, and said."""
+    outcome.finished.append(spec)
+    progress.advance(spec.key, spec.total_steps)
+    reward = csv_rows.last_field(spec.run_dir / "eval.csv", "reward")
+    progress.change(spec.key, DONE, f"finished {spec.key}{where}: final reward "
+                    f"{float(reward or 'nan'):.1f} ({wall:.0f} s)")
+
+
+def fail(outcome: GridOutcome, progress: GridProgress, spec: RunSpec, why: str, line: str) -> None:
+    outcome.failed.append((spec, why))
+    progress.change(spec.key, FAILED, line)
 
 
 def _stop(running: list[_Running]) -> None:
@@ -351,11 +347,20 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError(f"--variants: {', '.join(unknown)} not in grid {grid.name} "
                               f"(its variants: {', '.join(known)})")
         specs = [s for s in specs if s.variant.name in wanted]
+    if args.status:
+        return print_status(specs, out)
     _write_plan(out, args.grid, specs, args)
     # Ctrl-C and SIGTERM stop the grid the same way (each run gets a SIGINT and checkpoints)
     started = time.monotonic()
     with stop_signals_interrupt():
-        outcome = run_grid(specs, args.jobs, args.quiet)
+        if args.swarm:
+            from muzero_research.experiments.swarm_grid import SwarmOptions, run_swarm_grid
+
+            options = SwarmOptions(args.parallel, args.image, args.redis_image, args.constraint,
+                                   args.swarm_port, args.swarm_address)
+            outcome = run_swarm_grid(specs, out / "runs", out, options, args.quiet)
+        else:
+            outcome = run_grid(specs, args.jobs, args.quiet)
     _write_status(out, specs, outcome)
     reports, folders = [], [results]
     if collect_results(specs, reference_results(results), REFERENCE_EVAL_CSV):
@@ -389,3 +394,30 @@ def _append_timing(out: Path, args: argparse.Namespace, summary: dict[str, Any])
                          summary["runs"], summary["finished"], summary["skipped"],
                          len(summary["failed"]), summary["interrupted"], summary["wall_s"]])
 
+
+
+def print_status(specs: list[RunSpec], out: Path) -> int:
+    """Each run's state from its folder, and from the grid's Redis where a Swarm grid is going."""
+    from muzero_research.experiments.swarm_grid import live_records
+
+    records = live_records(specs, out)
+    counts: dict[str, int] = {}
+    for spec in specs:
+        done = min(steps_done(spec.run_dir), spec.total_steps)
+        record = records.get(spec.key)
+        if is_finished(spec):
+            state, detail = "done", ""
+        elif record is not None and record.state in ("queued", "running"):
+            state = record.state
+            node = f" on {record.node}" if record.node else ""
+            detail = f"{node}, attempt {record.attempt}, step {record.step} of {spec.total_steps}"
+            if record.snapshot_step:
+                detail += f", snapshot of step {record.snapshot_step} on the manager"
+        elif (spec.run_dir / "config.yaml").is_file():
+            state, detail = "unfinished", f", step {done} of {spec.total_steps}"
+        else:
+            state, detail = "queued", ""
+        counts[state] = counts.get(state, 0) + 1
+        print(f"{spec.key}: {state}{detail}")
+    print(", ".join(f"{counts.get(s, 0)} {s}" for s in ("done", "running", "queued", "unfinished")))
+    return 0

@@ -11,6 +11,8 @@ why, only where namespaces or an engine cannot be had."""
 from __future__ import annotations
 
 import json
+import os
+import subprocess
 import sys
 import time
 from collections import Counter
@@ -19,6 +21,7 @@ from pathlib import Path
 
 import pytest
 import yaml
+from cli_helpers import muzero, rows
 from container_helpers import REPO, compose_env, docker, prometheus_query, wait_until
 from netns_hosts import skip_without_namespaces
 from swarm_nodes import NodeEngine, SwarmNodes
@@ -60,7 +63,7 @@ def measured(timings: dict[str, float], name: str, since: float) -> None:
     print(f"swarm nodes: {name}: {timings[name]} s", flush=True)
 
 
-@pytest.fixture
+@pytest.fixture(scope="module")
 def nodes():
     skip_without_namespaces("no network namespaces here for the nodes")
     cluster = SwarmNodes(3).open()
@@ -68,6 +71,28 @@ def nodes():
         yield cluster
     finally:
         cluster.close()
+
+
+@pytest.fixture(scope="module")
+def swarm(nodes: SwarmNodes, image_variables) -> SwarmNodes:
+    """The three nodes as one Swarm, with the images: the workers get the two project images
+    (actors run the one without PyTorch, a grid's jobs the learner's), the manager every image;
+    one `docker save` stream each (the layers the two project images share go once), both at
+    the same time. Shared by this module's tests: forming it and loading the images is most of
+    a test's set-up."""
+    started = time.monotonic()
+    nodes.form_swarm()
+    print(f"swarm nodes: swarm formed (3 nodes ready): {time.monotonic() - started:.1f} s", flush=True)
+    loading = time.monotonic()
+    projects = [image_variables[name] for name in ("MUZERO_SEARCH_IMAGE", "MUZERO_IMAGE")]
+    everything = [*projects, image_variables["REDIS_IMAGE"], image_variables["PROMETHEUS_IMAGE"]]
+    with ThreadPoolExecutor(2) as pool:
+        loads = [pool.submit(nodes.load_images, projects, nodes.workers),
+                 pool.submit(nodes.load_images, everything, [nodes.manager])]
+        for load in loads:
+            load.result()
+    print(f"swarm nodes: images loaded into the nodes: {time.monotonic() - loading:.1f} s", flush=True)
+    return nodes
 
 
 class StackView:
@@ -229,26 +254,135 @@ def test_swarm_stack_constraints_add_to_the_state_constraint() -> None:
         swarm_stack.stack_file(constraints=[("nosuch", "node.role == worker")])
 
 
-# nodes first: where namespaces cannot be had the test is skipped before any image is built
-def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, image_variables,
+# a grid of `muzero experiment`: 2 variants x 2 seeds of tiny deterministic CartPole runs, each a
+# Swarm job; a run's snapshot goes to the manager every couple of seconds (swarm_job)
+GRID_SETTINGS = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
+                 "eval_interval": 20, "eval_episodes": 2, "checkpoint_interval": 20, "unroll_steps": 3,
+                 "td_steps": 5, "max_episode_steps": 60, "training_steps": 300, "deterministic": True}
+GRID = """name: swarm-tiny
+base: cartpole
+seeds: 2
+set: {settings}
+variants:
+  - {{name: muzero, label: MuZero, group: default, weight: 0.0}}
+  - {{name: lg-lc, label: l^g + l^c, group: hybrid, weight: 1.0,
+      set: {{reconstruction_weight: 1.0, consistency_weight: 1.0}}}}
+"""
+GRID_PORT = 6479
+TIMING_COLUMNS = {"wall_s", "steps_per_s"}
+
+
+def run_files(run: Path) -> dict[str, object]:
+    """What a rerun of a deterministic run repeats: eval.csv, metrics.csv without its timing
+    columns, the config without its run_info (when and where it ran)."""
+    config = yaml.safe_load((run / "config.yaml").read_text())
+    config.pop("run_info")
+    metrics = [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in rows(run / "metrics.csv")]
+    return {"eval.csv": (run / "eval.csv").read_text(), "metrics.csv": metrics, "config.yaml": config}
+
+
+def grid_leftovers(manager: NodeEngine) -> list[str]:
+    """What of a grid is still on the manager: services, networks, volumes (labels and names)."""
+    found = manager.docker("service", "ls", "-q", "--filter", "label=muzero.grid").stdout.split()
+    found += manager.docker("network", "ls", "-q", "--filter", "label=muzero.grid").stdout.split()
+    found += manager.docker("volume", "ls", "-q", "--filter", "name=mzg-").stdout.split()
+    return found
+
+
+def bring_back(nodes: SwarmNodes, victim: NodeEngine) -> None:
+    """A lost node's engine again on the same state, its link up; it rejoins as the same node."""
+    victim.host.restore_link()
+    victim.start()
+    wait_until(lambda: nodes.nodes_ready() == nodes.count, 120, "the node ready again", interval=1,
+               problem=lambda: nodes.manager.docker("node", "ls").stdout)
+
+
+def test_a_grid_on_the_swarm_gives_the_local_files_and_survives_losing_a_worker(
+        swarm: SwarmNodes, image_variables, tmp_path: Path) -> None:
+    from muzero_research.experiments.grid_store import RUNNING, GridStore
+    from muzero_research.experiments.swarm_grid import read_state
+
+    grid = tmp_path / "swarm-tiny.yaml"
+    grid.write_text(GRID.format(settings=json.dumps(GRID_SETTINGS)))
+    started = time.monotonic()
+    local = muzero("experiment", str(grid), "--out", str(tmp_path / "local"), "--jobs", "2", "--quiet",
+                   timeout=900)
+    assert local.returncode == 0, local.stderr[-3000:]
+    local_wall = time.monotonic() - started
+
+    out, client_log = tmp_path / "swarm", tmp_path / "client.log"
+    command = [sys.executable, "-m", "muzero_cli.main", "experiment", str(grid), "--out", str(out),
+               "--swarm", "--parallel", "2", "--image", image_variables["MUZERO_IMAGE"],
+               "--redis-image", image_variables["REDIS_IMAGE"], "--swarm-port", str(GRID_PORT), "--quiet"]
+    env = {**os.environ, "DOCKER_HOST": f"unix://{swarm.manager.socket}"}
+    workers = {w.host.name: w for w in swarm.workers}
+    started = time.monotonic()
+    victim = None
+    with open(client_log, "wb") as log:
+        client = subprocess.Popen(command, env=env, stdout=subprocess.PIPE, stderr=log)
+    try:
+        state = wait_until(lambda: read_state(out).get("redis_url") and read_state(out), 240,
+                           "the grid's Redis answering", interval=1,
+                           problem=lambda: client_log.read_text()[-2000:])
+        store = GridStore.connect(state["redis_url"], state["grid_id"])
+        keys = [f"{group}/CartPole-v1/lr{tag}/seed{seed}"
+                for group, tag in (("default", "0.0"), ("hybrid", "1.0")) for seed in (0, 1)]
+
+        def snapshotted_on_a_worker():
+            return next((r for r in store.records(keys).values() if r.state == RUNNING and r.node in workers
+                         and r.snapshot_step and r.step < GRID_SETTINGS["training_steps"]), None)
+
+        record = wait_until(snapshotted_on_a_worker, 400, "a job on a worker with a snapshot on the manager",
+                            interval=1, problem=lambda: client_log.read_text()[-2000:])
+        status = muzero("experiment", str(grid), "--out", str(out), "--status")
+        assert f"{record.key.split('/')[0]}/CartPole-v1/lr" in status.stdout, status.stdout
+        assert f"running on {record.node}, attempt 1" in status.stdout, status.stdout
+        assert "running" in status.stdout.splitlines()[-1], status.stdout
+        # the worker is lost as in the stack test below: off the network, then SIGKILLed
+        victim = workers[record.node]
+        victim.host.cut_link()
+        victim.kill()
+        stdout, _ = client.communicate(timeout=900)
+        swarm_wall = time.monotonic() - started
+    finally:
+        if client.poll() is None:
+            client.kill()
+            client.wait()
+        if victim is not None:  # the next test's Swarm has its three nodes again
+            bring_back(swarm, victim)
+    log_text = client_log.read_text()
+    assert client.returncode == 0, log_text[-3000:]
+    summary = json.loads(stdout.strip().splitlines()[-1])
+    assert (summary["finished"], summary["failed"]) == (4, []), summary
+    assert f"node {victim.host.name} lost" in log_text, log_text[-3000:]
+    print(f"swarm nodes: grid wall time: local (--jobs 2, this machine) {local_wall:.1f} s, Swarm "
+          f"(--parallel 2, two workers, one lost) {swarm_wall:.1f} s", flush=True)
+    print(f"swarm nodes: grid log:\n{log_text}", flush=True)
+
+    # the moved run resumed once, from a snapshot at least as new as the one seen before the cut
+    moved = (out / "runs" / record.key / "train.log").read_text()
+    resumed = [int(line.split("resumed at step ")[1].split()[0]) for line in moved.splitlines()
+               if "resumed at step " in line]
+    assert len(resumed) == 1 and resumed[0] >= record.snapshot_step, resumed
+    # every run once, with the local mode's files
+    assert [row["status"] for row in rows(out / "status.csv")] == ["finished"] * 4
+    for key in keys:
+        assert run_files(out / "runs" / key) == run_files(tmp_path / "local" / "runs" / key), key
+    curves = sorted(p.relative_to(tmp_path / "local" / "results") for p in
+                    (tmp_path / "local" / "results").rglob("*.csv"))
+    assert len(curves) >= 6
+    for curve in curves:
+        assert (out / "results" / curve).read_text() == (tmp_path / "local" / "results" / curve).read_text()
+    assert (out / "results" / "report.md").is_file()
+    # the grid's Redis, network, volume and jobs are gone from the manager
+    assert grid_leftovers(swarm.manager) == []
+
+
+def test_stack_on_three_swarm_nodes_survives_losing_a_worker(swarm: SwarmNodes, image_variables,
                                                              tmp_path) -> None:
+    nodes = swarm
     timings: dict[str, float] = {}
     figures: dict[str, object] = {}
-    started = time.monotonic()
-    nodes.form_swarm()
-    measured(timings, "swarm formed (3 nodes ready)", started)
-    loading = time.monotonic()
-    # the workers run actors only: the image without PyTorch; the manager every image (one
-    # stream, the layers the two project images share once); both at the same time
-    everything = [image_variables[name] for name in ("MUZERO_SEARCH_IMAGE", "MUZERO_IMAGE", "REDIS_IMAGE",
-                                                     "PROMETHEUS_IMAGE")]
-    with ThreadPoolExecutor(2) as pool:
-        loads = [pool.submit(nodes.load_images, [image_variables["MUZERO_SEARCH_IMAGE"]], nodes.workers),
-                 pool.submit(nodes.load_images, everything, [nodes.manager])]
-        for load in loads:
-            load.result()
-    measured(timings, "images loaded into the nodes", loading)
-
     deployed = time.monotonic()
     deploy(nodes, image_variables, tmp_path)
     view = StackView(nodes)
@@ -330,10 +464,7 @@ def test_stack_on_three_swarm_nodes_survives_losing_a_worker(nodes: SwarmNodes, 
     # the node comes back: its engine again on the same state, its link up; it rejoins the
     # Swarm as the same node and takes new work (Swarm does not move running tasks back)
     back = time.monotonic()
-    victim.host.restore_link()
-    victim.start()
-    wait_until(lambda: nodes.nodes_ready() == 3, 120, "the node ready again", interval=1,
-               problem=lambda: nodes.manager.docker("node", "ls").stdout)
+    bring_back(nodes, victim)
     measured(timings, "lost node rejoined, ready", back)
     nodes.manager.docker("service", "scale", "--detach", f"{STACK}_actor={ACTORS + 1}")
 
