@@ -154,3 +154,20 @@ def test_a_swarm_grid_without_a_manager_ends_in_one_line(tmp_path: Path) -> None
                            str(tmp_path / "out"), "--swarm", "--parallel", "0"],
                           capture_output=True, text=True, timeout=120, env=env)
     assert zero.returncode == 2 and "--parallel must be at least 1" in zero.stderr
+
+
+def test_a_snapshot_with_a_name_outside_its_folder_is_refused(tmp_path: Path) -> None:
+    import io
+    import tarfile
+
+    buffer = io.BytesIO()
+    with tarfile.open(fileobj=buffer, mode="w:gz") as tar:
+        info = tarfile.TarInfo("../outside.txt")
+        info.size = 2
+        tar.addfile(info, io.BytesIO(b"hi"))
+    (tmp_path / "run").mkdir()
+    (tmp_path / "run" / "eval.csv").write_text("kept\n")
+    with pytest.raises(ValueError, match="outside.txt"):
+        run_snapshot.unpack(buffer.getvalue(), tmp_path / "run")
+    assert not (tmp_path / "outside.txt").exists()
+    assert (tmp_path / "run" / "eval.csv").read_text() == "kept\n"  # the folder as it was

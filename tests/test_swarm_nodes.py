@@ -258,7 +258,7 @@ def test_swarm_stack_constraints_add_to_the_state_constraint() -> None:
 # Swarm job; a run's snapshot goes to the manager every couple of seconds (swarm_job)
 GRID_SETTINGS = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
                  "eval_interval": 20, "eval_episodes": 2, "checkpoint_interval": 20, "unroll_steps": 3,
-                 "td_steps": 5, "max_episode_steps": 60, "training_steps": 300, "deterministic": True}
+                 "td_steps": 5, "max_episode_steps": 60, "training_steps": 400, "deterministic": True}
 GRID = """name: swarm-tiny
 base: cartpole
 seeds: 2
@@ -328,20 +328,22 @@ def test_a_grid_on_the_swarm_gives_the_local_files_and_survives_losing_a_worker(
         keys = [f"{group}/CartPole-v1/lr{tag}/seed{seed}"
                 for group, tag in (("default", "0.0"), ("hybrid", "1.0")) for seed in (0, 1)]
 
-        def snapshotted_on_a_worker():
+        def snapshotted_on_a_worker():  # and well before its end: the cut comes mid-run
             return next((r for r in store.records(keys).values() if r.state == RUNNING and r.node in workers
-                         and r.snapshot_step and r.step < GRID_SETTINGS["training_steps"]), None)
+                         and r.snapshot_step and r.step <= GRID_SETTINGS["training_steps"] // 2), None)
 
         record = wait_until(snapshotted_on_a_worker, 400, "a job on a worker with a snapshot on the manager",
-                            interval=1, problem=lambda: client_log.read_text()[-2000:])
-        status = muzero("experiment", str(grid), "--out", str(out), "--status")
-        assert f"{record.key.split('/')[0]}/CartPole-v1/lr" in status.stdout, status.stdout
-        assert f"running on {record.node}, attempt 1" in status.stdout, status.stdout
-        assert "running" in status.stdout.splitlines()[-1], status.stdout
+                            interval=0.5, problem=lambda: client_log.read_text()[-2000:])
         # the worker is lost as in the stack test below: off the network, then SIGKILLed
         victim = workers[record.node]
         victim.host.cut_link()
         victim.kill()
+        # the manager has not marked the node down yet (14 s or more): the store still has the
+        # run there, and --status says so
+        status = muzero("experiment", str(grid), "--out", str(out), "--status")
+        assert f"running on {victim.host.name}, attempt 1" in status.stdout, status.stdout
+        summary_line = status.stdout.splitlines()[-1]  # "D done, R running, Q queued, U unfinished"
+        assert int(summary_line.split(" running")[0].split()[-1]) in (1, 2), status.stdout
         stdout, _ = client.communicate(timeout=900)
         swarm_wall = time.monotonic() - started
     finally:

@@ -168,7 +168,18 @@ def unpack(blob: bytes, destination: Path) -> None:
     shutil.rmtree(staging, ignore_errors=True)
     staging.mkdir()
     with tarfile.open(fileobj=io.BytesIO(blob), mode="r:gz") as tar:
-        tar.extractall(staging, filter="data")  # names under the folder only
+        # by hand, not extractall(filter=...): Debian's Python 3.11.2 (the images') predates it
+        for member in tar:
+            parts = Path(member.name).parts
+            if Path(member.name).is_absolute() or ".." in parts or not (member.isfile() or member.isdir()):
+                raise ValueError(f"snapshot member {member.name!r}: not a file under the run's folder")
+            target = staging.joinpath(*parts)
+            if member.isdir():
+                target.mkdir(parents=True, exist_ok=True)
+                continue
+            target.parent.mkdir(parents=True, exist_ok=True)
+            source = tar.extractfile(member)
+            target.write_bytes(source.read() if source is not None else b"")
     shutil.rmtree(old, ignore_errors=True)
     if destination.exists():
         destination.rename(old)

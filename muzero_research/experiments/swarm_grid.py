@@ -229,6 +229,16 @@ class GridServices:
                 found[parts[0]] = (parts[1], parts[2].lower())
         return found
 
+    def logs(self, service: str, lines: int = 15) -> str:
+        """The end of a job's output (the manager fetches it from the node that ran it)."""
+        try:  # the job logs to stderr, which `docker service logs` passes on as its own
+            text = subprocess.run([self.docker.executable, "service", "logs", "--raw", "--tail", str(lines),
+                                   service], stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                  timeout=30).stdout
+        except subprocess.TimeoutExpired:
+            return ""
+        return "\n".join(f"    {line}" for line in text.strip().splitlines())
+
     def remove(self, *services: str) -> None:
         if services:
             self.docker("service", "rm", *services, check=False)
@@ -399,7 +409,9 @@ class SwarmGrid:
                 self._retry(job, f"node {host} lost")
             elif state in ENDED:
                 error = task["Status"].get("Err") or task["Status"].get("Message") or state
-                self._retry(job, f"its task {state} without an outcome ({error})")
+                logs = self.services.logs(job.service)
+                self._retry(job, f"its task {state} without an outcome ({error})"
+                            + (f"; the end of its log:\n{logs}" if logs else ""))
             elif state == "running" and record.state == grid_store.RUNNING and job.node != host:
                 job.node = host
                 self.progress.change(job.spec.key, RUNNING, f"running {job.spec.key} on {host} "
