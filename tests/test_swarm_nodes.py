@@ -256,9 +256,10 @@ def test_swarm_stack_constraints_add_to_the_state_constraint() -> None:
 
 # a grid of `muzero experiment`: 2 variants x 2 seeds of tiny deterministic CartPole runs, each a
 # Swarm job; a run's snapshot goes to the manager every couple of seconds (swarm_job)
+# (~20 s a run in a container here: long enough for the cut to come mid-run)
 GRID_SETTINGS = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
-                 "eval_interval": 20, "eval_episodes": 2, "checkpoint_interval": 20, "unroll_steps": 3,
-                 "td_steps": 5, "max_episode_steps": 60, "training_steps": 400, "deterministic": True}
+                 "eval_interval": 100, "eval_episodes": 2, "checkpoint_interval": 100, "unroll_steps": 3,
+                 "td_steps": 5, "max_episode_steps": 60, "training_steps": 1500, "deterministic": True}
 GRID = """name: swarm-tiny
 base: cartpole
 seeds: 2
@@ -329,8 +330,9 @@ def test_a_grid_on_the_swarm_gives_the_local_files_and_survives_losing_a_worker(
                 for group, tag in (("default", "0.0"), ("hybrid", "1.0")) for seed in (0, 1)]
 
         def snapshotted_on_a_worker():  # and well before its end: the cut comes mid-run
+            assert client.poll() is None, "the grid ended before a job on a worker had a snapshot"
             return next((r for r in store.records(keys).values() if r.state == RUNNING and r.node in workers
-                         and r.snapshot_step and r.step <= GRID_SETTINGS["training_steps"] // 2), None)
+                         and r.snapshot_step and r.step <= GRID_SETTINGS["training_steps"] * 0.6), None)
 
         record = wait_until(snapshotted_on_a_worker, 400, "a job on a worker with a snapshot on the manager",
                             interval=0.5, problem=lambda: client_log.read_text()[-2000:])
@@ -378,6 +380,10 @@ def test_a_grid_on_the_swarm_gives_the_local_files_and_survives_losing_a_worker(
     assert (out / "results" / "report.md").is_file()
     # the grid's Redis, network, volume and jobs are gone from the manager
     assert grid_leftovers(swarm.manager) == []
+    # a second invocation finds every run finished in OUT: nothing runs again
+    again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert json.loads(again.stdout.strip().splitlines()[-1])["skipped"] == 4
 
 
 def test_stack_on_three_swarm_nodes_survives_losing_a_worker(swarm: SwarmNodes, image_variables,

@@ -27,6 +27,7 @@ import json
 import os
 import shutil
 import subprocess
+import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -310,6 +311,10 @@ class SwarmGrid:
     def run(self) -> Any:
         from muzero_research.experiment_command import finish, is_finished, plan
 
+        if all(plan(spec) == "finished" for spec in self.specs):  # nothing for the Swarm to do
+            self.outcome.skipped.extend(self.specs)
+            print(f"all {len(self.specs)} runs already finished: skipped", file=sys.stderr)
+            return self.outcome
         url = self.services.start()  # the Swarm and its images checked before anything is said
         self.progress = GridProgress([s.key for s in self.specs], sum(s.total_steps for s in self.specs),
                                      self.quiet)
