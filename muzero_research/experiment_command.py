@@ -22,7 +22,6 @@ import argparse
 import csv
 import json
 import os
-import shutil
 import signal
 import subprocess
 import time
@@ -35,12 +34,18 @@ import yaml
 from muzero_cli.interrupts import stop_signals_interrupt
 from muzero_cli.run_info import recorded_commit
 from muzero_core import csv_rows
-from muzero_core.config import REFERENCE_EVAL_CSV, ConfigError, save_config
+from muzero_core.config import REFERENCE_EVAL_CSV, ConfigError
 from muzero_research.experiments import run_files
 from muzero_research.experiments.grid import RunSpec, experiment_presets, read_grid, resolve_runs
 from muzero_research.experiments.grid_progress import DONE, FAILED, RUNNING, GridProgress
 from muzero_research.experiments.layout import read_curve, write_curve_set
-from muzero_research.experiments.run_process import checkpoint_step, child_env, steps_done, train_arguments
+from muzero_research.experiments.run_process import (
+    checkpoint_step,
+    child_env,
+    prepare_fresh,
+    steps_done,
+    train_arguments,
+)
 
 LOG_NAME = "train.log"
 PROJECT_IMAGE = "muzero-ssl:latest"  # muzero_cli.offline_images' tags, without importing it
@@ -126,14 +131,6 @@ def train_command(spec: RunSpec, how: str) -> list[str]:
     return train_arguments(spec.run_dir.with_suffix(".yaml"), spec.run_dir, spec.config.training_steps, how)
 
 
-def _prepare_fresh(spec: RunSpec) -> None:
-    if spec.run_dir.exists():  # a run that never reached its first checkpoint
-        shutil.rmtree(spec.run_dir)
-    spec.run_dir.parent.mkdir(parents=True, exist_ok=True)
-    save_config(spec.config, spec.run_dir.with_suffix(".yaml"))
-    spec.run_dir.mkdir()
-
-
 # the scheduler -----------------------------------------------------------------------------------
 @dataclass
 class _Running:
@@ -180,7 +177,7 @@ def run_grid(specs: list[RunSpec], jobs: int, quiet: bool = False) -> GridOutcom
             while pending and len(running) < jobs:
                 spec, how = pending.pop(0)
                 if how == "fresh":
-                    _prepare_fresh(spec)
+                    prepare_fresh(spec.run_dir, spec.config)
                 log = open(spec.run_dir / LOG_NAME, "ab")
                 process = subprocess.Popen(train_command(spec, how), stdout=log, stderr=subprocess.STDOUT,
                                            env=env, start_new_session=True)
@@ -393,7 +390,6 @@ def _append_timing(out: Path, args: argparse.Namespace, summary: dict[str, Any])
         writer.writerow([time.strftime("%Y-%m-%dT%H:%M:%S"), args.grid, args.jobs, os.cpu_count(),
                          summary["runs"], summary["finished"], summary["skipped"],
                          len(summary["failed"]), summary["interrupted"], summary["wall_s"]])
-
 
 
 def print_status(specs: list[RunSpec], out: Path) -> int:

@@ -23,7 +23,7 @@ from muzero_research.experiments import grid_store, run_snapshot
 SETTINGS = {"num_simulations": 8, "batch_size": 16, "num_envs": 4, "min_replay_positions": 64,
             "eval_interval": 20, "eval_episodes": 2, "checkpoint_interval": 20, "unroll_steps": 3,
             "td_steps": 5, "max_episode_steps": 60, "deterministic": True, "seed": 3}
-STEPS = 200
+STEPS = 600  # ~10 s of training here: snapshots every 2 s come well before its end
 TIMING_COLUMNS = {"wall_s", "steps_per_s"}
 
 
@@ -70,6 +70,8 @@ def test_the_store_fences_off_an_attempt_the_grid_gave_up_on(redis_server) -> No
         grid_store.FINISHED, second, "task-b", "node-2", 100)
     assert not store.push(run, "task-b", 100, (100, b"again"), final=grid_store.FINISHED)  # counted once
     assert not store.claim(run, second, "task-c", "node-3")  # a finished run is not started again
+    assert store.new_attempt(run) == 0  # nor given another attempt (its node marked down late)
+    assert abs(store.record(run).updated - store.now()) < 60  # Redis's clock, not a machine's
     assert store.snapshot(run) == b"final"
     # a snapshot from the client's folder replaces the stored one only when it is newer
     store.register(run, "env_id: CartPole-v1\n", 100, (60, b"older"))

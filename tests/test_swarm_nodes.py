@@ -378,8 +378,12 @@ def test_a_grid_on_the_swarm_gives_the_local_files_and_survives_losing_a_worker(
     for curve in curves:
         assert (out / "results" / curve).read_text() == (tmp_path / "local" / "results" / curve).read_text()
     assert (out / "results" / "report.md").is_file()
-    # the grid's Redis, network, volume and jobs are gone from the manager
+    # the grid's Redis, network, volume and jobs are gone from the manager, its containers from
+    # the worker that ran them (its agent removes them once the services are gone)
     assert grid_leftovers(swarm.manager) == []
+    survivor = next(w for w in swarm.workers if w is not victim)
+    wait_until(lambda: not survivor.docker("ps", "-aq", "--filter", "label=com.docker.swarm.service.name")
+               .stdout.split(), 60, "the grid's containers gone from the other worker", interval=1)
     # a second invocation finds every run finished in OUT: nothing runs again
     again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr

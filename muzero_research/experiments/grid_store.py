@@ -17,7 +17,6 @@ replaced it, and a run is counted once.
 
 from __future__ import annotations
 
-import time
 from dataclasses import dataclass
 
 import redis
@@ -25,28 +24,40 @@ import redis
 QUEUED, RUNNING, FINISHED, FAILED, STOPPED = "queued", "running", "finished", "failed", "stopped"
 FINAL_STATES = (FINISHED, FAILED, STOPPED)
 
-CLAIM = """
+# `updated` is Redis's own clock (TIME): the client compares it with Redis's clock too, so the
+# machines' clocks need not agree
+NOW = "local t = redis.call('TIME'); local now = t[1] .. '.' .. string.format('%06d', tonumber(t[2]))"
+CLAIM = NOW + """
 if redis.call('HGET', KEYS[1], 'attempt') ~= ARGV[1] then return 0 end
 local state = redis.call('HGET', KEYS[1], 'state')
 if state == 'finished' or state == 'failed' or state == 'stopped' then return 0 end
-redis.call('HSET', KEYS[1], 'owner', ARGV[2], 'node', ARGV[3], 'state', 'running', 'updated', ARGV[4])
+redis.call('HSET', KEYS[1], 'owner', ARGV[2], 'node', ARGV[3], 'state', 'running', 'updated', now)
 return 1
 """
 # ARGV: owner, step, snapshot step ('' without a snapshot), final state ('' while running),
-# exit code, detail, time; the snapshot's bytes in KEYS[2]'s new value (ARGV[8])
-PUSH = """
+# exit code, detail, the snapshot's bytes
+PUSH = NOW + """
 if redis.call('HGET', KEYS[1], 'owner') ~= ARGV[1] then return 0 end
 if redis.call('HGET', KEYS[1], 'state') ~= 'running' then return 0 end
 if ARGV[3] ~= '' then
-  redis.call('SET', KEYS[2], ARGV[8])
+  redis.call('SET', KEYS[2], ARGV[7])
   redis.call('HSET', KEYS[1], 'snapshot_step', ARGV[3])
 end
-redis.call('HSET', KEYS[1], 'step', ARGV[2], 'updated', ARGV[7])
+redis.call('HSET', KEYS[1], 'step', ARGV[2], 'updated', now)
 if ARGV[4] ~= '' then
   redis.call('HSET', KEYS[1], 'state', ARGV[4], 'exit_code', ARGV[5], 'detail', ARGV[6])
 end
 return 1
 """
+# a new attempt, unless the run has finished (its outcome may have come in since the client
+# looked): returns the attempt's number, or 0
+NEW_ATTEMPT = NOW + """
+if redis.call('HGET', KEYS[1], 'state') == 'finished' then return 0 end
+local attempt = redis.call('HINCRBY', KEYS[1], 'attempt', 1)
+redis.call('HSET', KEYS[1], 'state', 'queued', 'owner', '', 'node', '', 'detail', '', 'updated', now)
+return attempt
+"""
+DETAIL_CHARS = 2000
 
 
 @dataclass(frozen=True)
@@ -61,7 +72,7 @@ class RunRecord:
     snapshot_step: int | None
     exit_code: int | None
     detail: str
-    updated: float  # when the job (or the client) last wrote the record, time.time()
+    updated: float  # when the job (or the client) last wrote the record, by Redis's clock
 
     @classmethod
     def parse(cls, key: str, fields: dict[bytes, bytes]) -> RunRecord:
@@ -81,6 +92,7 @@ class GridStore:
         self.prefix = f"muzero-grid:{grid_id}"
         self._claim = client.register_script(CLAIM)
         self._push = client.register_script(PUSH)
+        self._new_attempt = client.register_script(NEW_ATTEMPT)
 
     @classmethod
     def connect(cls, url: str, grid_id: str) -> GridStore:
@@ -104,14 +116,14 @@ class GridStore:
             pipe.execute()
 
     def new_attempt(self, run: str) -> int:
-        """The next attempt's number; whatever job held the run loses it."""
-        key = self._key(run)
-        pipe = self.client.pipeline()
-        pipe.hincrby(key, "attempt", 1)
-        pipe.hset(key, mapping={"state": QUEUED, "owner": "", "node": "", "detail": "",
-                                "updated": time.time()})
-        attempt, _ = pipe.execute()
-        return int(attempt)
+        """The next attempt's number (whatever job held the run loses it), or 0 if the run has
+        finished meanwhile."""
+        return int(self._new_attempt(keys=[self._key(run)]))
+
+    def now(self) -> float:
+        """Redis's clock, which `updated` is written in."""
+        seconds, micros = self.client.time()
+        return seconds + micros / 1e6
 
     def record(self, run: str) -> RunRecord:
         return RunRecord.parse(run, self.client.hgetall(self._key(run)))
@@ -125,25 +137,24 @@ class GridStore:
     def snapshot(self, run: str) -> bytes | None:
         return self.client.get(f"{self._key(run)}:snapshot")
 
-    def forget(self, runs: list[str]) -> None:
-        if runs:
-            self.client.delete(*[self._key(r) for r in runs], *[f"{self._key(r)}:snapshot" for r in runs])
-
     # the job's side -------------------------------------------------------------------------
-    def config(self, run: str) -> tuple[str, int]:
-        config, total = self.client.hmget(self._key(run), ["config", "total_steps"])
-        if config is None or total is None:
+    def config(self, run: str) -> str:
+        """The run's config, as YAML (the grid's, with this invocation's --steps and --set)."""
+        config = self.client.hget(self._key(run), "config")
+        if config is None:
             raise KeyError(f"{self._key(run)}: no such run registered")
-        return config.decode(), int(total)
+        return config.decode()
 
     def claim(self, run: str, attempt: int, owner: str, node: str) -> bool:
-        return bool(self._claim(keys=[self._key(run)], args=[attempt, owner, node, time.time()]))
+        return bool(self._claim(keys=[self._key(run)], args=[attempt, owner, node]))
 
     def push(self, run: str, owner: str, step: int, snapshot: tuple[int, bytes] | None = None,
              final: str = "", exit_code: int = 0, detail: str = "") -> bool:
         """Progress, a snapshot, or the outcome; False if this job no longer owns the run."""
         snapshot_step, blob = snapshot if snapshot is not None else ("", b"")
         key = self._key(run)
+        if len(detail) > DETAIL_CHARS:  # its first line and its end (a traceback's last lines)
+            first = detail.split("\n", 1)[0][:200]
+            detail = f"{first}\n...\n{detail[-(DETAIL_CHARS - len(first) - 5):]}"
         return bool(self._push(keys=[key, f"{key}:snapshot"],
-                               args=[owner, step, snapshot_step, final, exit_code, detail[:2000],
-                                     time.time(), blob]))
+                               args=[owner, step, snapshot_step, final, exit_code, detail, blob]))

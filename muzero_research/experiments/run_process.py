@@ -4,10 +4,12 @@ disk. The same for a run the local grid starts and for one a Swarm job starts in
 from __future__ import annotations
 
 import os
+import shutil
 import sys
 from pathlib import Path
 
 from muzero_core.checkpoint import list_checkpoints, step_of_checkpoint
+from muzero_core.config import MuZeroConfig, save_config
 from muzero_research.experiments import run_files
 
 FRESH, RESUME = "fresh", "resume"
@@ -42,3 +44,12 @@ def steps_done(run_dir: Path) -> int:
 def checkpoint_step(run_dir: Path) -> int | None:
     paths = list_checkpoints(run_dir / "checkpoints") if (run_dir / "checkpoints").is_dir() else []
     return step_of_checkpoint(paths[-1]) if paths else None
+
+
+def prepare_fresh(run_dir: Path, config: MuZeroConfig) -> None:
+    """An empty run folder and, beside it, the config it starts from (RUN_DIR.yaml)."""
+    if run_dir.exists():  # a run that never reached its first checkpoint
+        shutil.rmtree(run_dir)
+    run_dir.parent.mkdir(parents=True, exist_ok=True)
+    save_config(config, run_dir.with_suffix(".yaml"))
+    run_dir.mkdir()

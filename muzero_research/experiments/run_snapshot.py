@@ -9,8 +9,9 @@ the run keeps (an evaluation runs in a thread of its own and may lag the trainin
 checkpoint), cuts the CSVs at its step and leaves the other checkpoints out; a resumed
 `--deterministic` run then writes the same files as one that was never interrupted.
 
-`unpack` writes a snapshot beside its destination and renames it into place: a reader sees the
-old folder or the new one, never half of one."""
+`unpack` writes a snapshot beside its destination and swaps it into place by two renames: a
+reader finds the old folder or the new one, never a mix (for an instant, between the renames,
+neither; a swap cut there is finished by the next `unpack`)."""
 
 from __future__ import annotations
 
@@ -44,33 +45,44 @@ def evaluations_due(config: MuZeroConfig, step: int) -> dict[str, set[int]]:
     return due
 
 
+def _whole_lines(data: bytes) -> list[str]:
+    """The file's lines that are whole: a last line without its newline is still being written."""
+    lines = data.decode(errors="replace").splitlines(keepends=True)
+    return lines if not lines or lines[-1].endswith("\n") else lines[:-1]
+
+
 def _steps_in(path: Path, column: str) -> set[int]:
     try:
-        with open(path, newline="") as f:
-            return {int(float(row[column])) for row in csv.DictReader(f) if row.get(column)}
-    except (OSError, ValueError, KeyError):
+        lines = _whole_lines(path.read_bytes())
+    except OSError:
+        return set()
+    try:
+        return {int(float(row[column])) for row in csv.DictReader(lines) if row.get(column)}
+    except (ValueError, KeyError):
         return set()
 
 
 def complete_at(run_dir: Path, config: MuZeroConfig, step: int) -> bool:
-    """Whether every evaluation due by learner step `step` is in the run's files."""
-    return all(steps <= _steps_in(run_dir / EVAL_FILES[protocol], "training_step")
-               for protocol, steps in evaluations_due(config, step).items())
+    """Whether every evaluation due by learner step `step` is in the run's files (a greedy one in
+    eval.csv and then eval_details.csv: both are written before a snapshot can be taken)."""
+    for protocol, steps in evaluations_due(config, step).items():
+        files = ["eval.csv", "eval_details.csv"] if protocol == GREEDY else [EVAL_FILES[protocol]]
+        if not all(steps <= _steps_in(run_dir / name, "training_step") for name in files):
+            return False
+    return True
 
 
 def _cut_csv(data: bytes, column: str, limit: int) -> bytes:
     """The header and the rows whose `column` is at most `limit` (a torn last line goes too)."""
-    lines = data.decode(errors="replace").splitlines(keepends=True)
+    lines = _whole_lines(data)
     if not lines:
-        return data
+        return b""
     header = next(csv.reader([lines[0]]))
     if column not in header:
         return data
     at = header.index(column)
     kept = [lines[0]]
     for line in lines[1:]:
-        if not line.endswith("\n"):
-            break  # being written
         values = next(csv.reader([line]), [])
         try:
             if len(values) == len(header) and int(float(values[at])) <= limit:
@@ -87,22 +99,22 @@ def _add(tar: tarfile.TarFile, name: str, data: bytes) -> None:
 
 
 def _checkpoint_files(run_dir: Path, held: Path | None) -> dict[int, list[Path]]:
-    """step -> its checkpoint files (.pt, and .npz if any), from the run's folder or `held`."""
-    found: dict[int, list[Path]] = {}
-    for folder in (held, run_dir / CHECKPOINTS):
+    """step -> its checkpoint files, .npz before .pt, from `held` or else the run's folder."""
+    found: dict[int, dict[str, Path]] = {}
+    for folder in (run_dir / CHECKPOINTS, held):  # a held link wins: it cannot be rotated away
         if folder is None or not folder.is_dir():
             continue
         for path in folder.glob("step_*"):
             step = step_of_checkpoint(path)
             if step is not None and path.suffix in (".pt", ".npz"):
-                found.setdefault(step, [])
-                found[step] = [p for p in found[step] if p.name != path.name] + [path]
-    return found
+                found.setdefault(step, {})[path.suffix] = path
+    return {step: [files[s] for s in (".npz", ".pt") if s in files] for step, files in found.items()}
 
 
-def pack(run_dir: Path, step: int | None = None, pretrain_steps: int = 0, held: Path | None = None) -> bytes:
-    """The folder as a tar.gz; with `step`, only checkpoint `step` (from the folder or `held`,
-    where a watcher keeps checkpoints the run has rotated away) and rows up to it."""
+def pack(run_dir: Path, step: int | None = None, pretrain_steps: int = 0,
+         checkpoint: list[Path] | None = None) -> bytes:
+    """The folder as a tar.gz; with `step`, rows up to it and only checkpoint `step`: the
+    `checkpoint` files given (from where a watcher holds them), else the folder's."""
     buffer = io.BytesIO()
     with tarfile.open(fileobj=buffer, mode="w:gz", compresslevel=3) as tar:
         for path in sorted(p for p in run_dir.rglob("*") if p.is_file()):
@@ -116,43 +128,47 @@ def pack(run_dir: Path, step: int | None = None, pretrain_steps: int = 0, held: 
                 column, after_pretraining = STEP_COLUMNS[name]
                 data = _cut_csv(data, column, step - pretrain_steps if after_pretraining else step)
             _add(tar, name, data)
-        if step is not None:
-            for path in _checkpoint_files(run_dir, held).get(step, []):
-                _add(tar, f"{CHECKPOINTS}/{path.name}", path.read_bytes())
+        if step is not None and checkpoint is None:
+            checkpoint = _checkpoint_files(run_dir, None).get(step, [])
+        for path in checkpoint or []:
+            _add(tar, f"{CHECKPOINTS}/{path.name}", path.read_bytes())
     return buffer.getvalue()
 
 
 def consistent_snapshot(run_dir: Path, config: MuZeroConfig, newer_than: int = -1,
                         held: Path | None = None) -> tuple[int, bytes] | None:
     """(step, blob) of the newest checkpoint past `newer_than` that the run can resume from as
-    if never stopped, or None while there is none (yet)."""
+    if never stopped, or None while there is none (yet). `held`: where the job keeps links to
+    checkpoints the run may have rotated away (hold_checkpoints)."""
     for step, files in sorted(_checkpoint_files(run_dir, held).items(), reverse=True):
         if step <= newer_than:
             return None
-        if not any(f.suffix == ".pt" for f in files) or not complete_at(run_dir, config, step):
+        if files[-1].suffix != ".pt" or not complete_at(run_dir, config, step):
             continue
         try:
-            return step, pack(run_dir, step, config.pretrain_steps, held)
-        except FileNotFoundError:  # rotated away while read: the next look finds a newer one
+            return step, pack(run_dir, step, config.pretrain_steps, files)
+        except FileNotFoundError:  # rotated away while read (and not held): a newer one comes
             return None
     return None
 
 
 def hold_checkpoints(run_dir: Path, held: Path, newer_than: int = -1) -> None:
-    """Hard links to the run's complete checkpoints past `newer_than`, in `held`: the run deletes
-    all but its newest two, and one whose evaluations are still running may be the newest
-    that a snapshot can be taken at by the time they are written."""
+    """Hard links in `held` to the run's complete checkpoints past `newer_than`, and none to
+    older ones. The run keeps only its newest two, and one whose evaluations are still being
+    written may be the newest a snapshot can be taken at by the time they are. The .npz is
+    linked first: the trainer writes it before the .pt and deletes it after, so a held .pt
+    always has its replay arrays beside it."""
     held.mkdir(parents=True, exist_ok=True)
     for step, files in _checkpoint_files(run_dir, None).items():
-        if step <= newer_than or not any(f.suffix == ".pt" for f in files):
-            continue  # the .pt is written last: with it, the .npz is complete too
+        if step <= newer_than or files[-1].suffix != ".pt":
+            continue
         for path in files:
             try:
                 (held / path.name).hardlink_to(path)
             except FileExistsError:
-                pass
+                continue
             except FileNotFoundError:  # rotated away between the listing and the link
-                pass
+                break
     for path in held.glob("step_*"):
         if (step_of_checkpoint(path) or 0) <= newer_than:
             path.unlink(missing_ok=True)

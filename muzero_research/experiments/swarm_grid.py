@@ -31,7 +31,7 @@ import sys
 import time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import redis
 import yaml
@@ -40,13 +40,18 @@ from muzero_core.config import ConfigError
 from muzero_research.experiments import grid_store, run_snapshot
 from muzero_research.experiments.grid import RunSpec
 from muzero_research.experiments.grid_progress import DONE, QUEUED, RUNNING, GridProgress
-from muzero_research.experiments.run_process import checkpoint_step
+from muzero_research.experiments.run_process import checkpoint_step, prepare_fresh
+
+if TYPE_CHECKING:
+    from muzero_research.experiment_command import GridOutcome
 
 LABEL = "muzero.grid"
 STATE_FILE = "swarm.yaml"  # in OUT: the grid's id and where its Redis is, for --status and reruns
 POLL_S = 2.0
 MAX_ATTEMPTS = 5
 STOP_GRACE_S = 120
+POLL_FAILURES = 15  # polls in a row that may fail (30 s) before the client gives up
+PLACEMENT_WAIT_S = 60.0  # a job not placed for this long is said, with Swarm's reason
 SILENT_S = 30.0  # a job pushes every couple of seconds: this long without a word, it is gone
 REDIS_START_S = 180.0
 ENDED = ("complete", "failed", "rejected", "shutdown", "orphaned", "remove")
@@ -88,8 +93,11 @@ class Docker:
         return done.stdout
 
     def exists(self, kind: str, name: str) -> bool:
-        return subprocess.run([self.executable, kind, "inspect", name], capture_output=True,
-                              timeout=60).returncode == 0
+        try:
+            return subprocess.run([self.executable, kind, "inspect", name], capture_output=True,
+                                  timeout=60).returncode == 0
+        except subprocess.TimeoutExpired as exc:
+            raise SwarmError(f"docker {kind} inspect {name}: no answer in 60 s") from exc
 
 
 def grid_id(out: Path) -> str:
@@ -142,23 +150,29 @@ class GridServices:
         task = self.tasks([self.redis_service]).get(self.redis_service)
         if not task or task["Status"]["State"] != "running":
             return None
-        return self.docker("node", "inspect", "--format", "{{.Status.Addr}}", task["NodeID"]).strip() or None
+        (node,) = json.loads(self.docker("node", "inspect", task["NodeID"]))
+        # a manager's Status.Addr may read 0.0.0.0 or 127.0.0.1; its Raft address is the one
+        # the other nodes reach it at
+        address = (node.get("ManagerStatus") or {}).get("Addr", "").rsplit(":", 1)[0]
+        if address in ("", "0.0.0.0", "127.0.0.1"):
+            address = node.get("Status", {}).get("Addr", "")
+        return address if address not in ("", "0.0.0.0") else None
 
     def start(self) -> str:
         """The network and Redis (created if missing); returns the URL this machine reaches it at."""
         self.check_manager()
         for image in (self.options.image, self.options.redis_image):
             if not self.docker.exists("image", image):
-                raise ConfigError(f"--swarm: the manager has no image {image} (build it with `muzero "
-                                  "images`, or push it to a registry the nodes pull from)")
+                print(f"--swarm: this manager has no image {image}: every node that runs a task of "
+                      "it must have it or pull it (`muzero images`, or a registry)", file=sys.stderr)
         labels = ["--label", f"{LABEL}={self.id}"]
         if not self.docker.exists("network", self.network):
             self.docker("network", "create", "--driver", "overlay", "--attachable", *labels, self.network)
         if not self.docker.exists("service", self.redis_service):
             # published on its node only and resolved by name without a virtual IP: a kernel
             # without IPVS runs it too (deploy/swarm_stack.py makes the same two choices)
-            self.docker("service", "create", "--detach", "--name", self.redis_service, *labels,
-                        "--network", self.network, "--endpoint-mode", "dnsrr",
+            self.docker("service", "create", "--detach", "--no-resolve-image", "--name",
+                        self.redis_service, *labels, "--network", self.network, "--endpoint-mode", "dnsrr",
                         "--constraint", "node.role == manager",
                         "--publish", f"mode=host,target=6379,published={self.options.port}",
                         "--mount", f"type=volume,source={self.redis_service},target=/data",
@@ -168,6 +182,10 @@ class GridServices:
         deadline = time.monotonic() + REDIS_START_S
         problem: object = "its task is not running yet"
         while time.monotonic() < deadline:
+            task = self.tasks([self.redis_service]).get(self.redis_service)
+            if task and task["Status"]["State"] in ("failed", "rejected"):
+                problem = task["Status"].get("Err") or task["Status"]["State"]
+                raise SwarmError(f"the grid's Redis ({self.redis_service}) could not start: {problem}")
             address = self.redis_address()
             if address is not None:
                 url = f"redis://{address}:{self.options.port}/0"
@@ -183,7 +201,8 @@ class GridServices:
     def start_job(self, run: str, attempt: int) -> str:
         name = self.job_name(run, attempt)
         self.docker(
-            "service", "create", "--detach", "--name", name, "--mode", "replicated-job",
+            # the image as the nodes have it: a registry is asked only where a node must pull it
+            "service", "create", "--detach", "--no-resolve-image", "--name", name, "--mode", "replicated-job",
             "--restart-condition", "none",  # a new attempt is this process's decision, fenced in Redis
             "--label", f"{LABEL}={self.id}", "--label", f"{LABEL}.run={run}",
             "--label", f"{LABEL}.attempt={attempt}", "--network", self.network, "--endpoint-mode", "dnsrr",
@@ -294,6 +313,11 @@ def _local_snapshot(spec: RunSpec) -> tuple[int, bytes] | None:
     return found or (step, run_snapshot.pack(spec.run_dir, step, spec.config.pretrain_steps))
 
 
+def _config_yaml(spec: RunSpec) -> str:
+    """The run's config as its job trains it: this invocation's (its --steps and --set)."""
+    return yaml.safe_dump(spec.config.to_dict(), sort_keys=False)
+
+
 class SwarmGrid:
     def __init__(self, specs: list[RunSpec], runs_root: Path, out: Path, options: SwarmOptions,
                  quiet: bool) -> None:
@@ -307,12 +331,16 @@ class SwarmGrid:
         self.running: dict[str, _Job] = {}
         self.pending: list[tuple[RunSpec, str]] = []
         self.attempts: dict[str, int] = {}
+        self.pending_since: dict[str, float] = {}  # job -> when its task was first seen unplaced
+        self.progress: GridProgress  # once the Swarm answers
+        self.store: grid_store.GridStore
 
-    def run(self) -> Any:
-        from muzero_research.experiment_command import finish, is_finished, plan
+    def run(self) -> GridOutcome:
+        from muzero_research.experiment_command import plan
 
-        if all(plan(spec) == "finished" for spec in self.specs):  # nothing for the Swarm to do
-            self.outcome.skipped.extend(self.specs)
+        plans = {spec.key: plan(spec) for spec in self.specs}  # a config mismatch before anything starts
+        if all(how == "finished" for how in plans.values()) and not read_state(self.out).get("redis_url"):
+            self.outcome.skipped.extend(self.specs)  # nothing for the Swarm to do, nothing of it left
             print(f"all {len(self.specs)} runs already finished: skipped", file=sys.stderr)
             return self.outcome
         url = self.services.start()  # the Swarm and its images checked before anything is said
@@ -321,11 +349,32 @@ class SwarmGrid:
         write_state(self.out, grid_id=self.id, redis_service=self.services.redis_service,
                     redis_url=url, image=self.options.image)
         self.store = grid_store.GridStore.connect(url, self.id)
+        try:
+            self._schedule(plans)
+        except KeyboardInterrupt:
+            self.outcome.interrupted = True
+            self.progress.say(f"interrupted: stopping {len(self.running)} jobs (each writes a checkpoint "
+                              "and sends its folder back; run the same command again to continue)")
+            self._stop_all()
+        except (SwarmError, redis.RedisError) as exc:
+            # the jobs go on, their snapshots in the grid's Redis: the next invocation adopts them
+            raise SwarmError(f"{exc} (the grid's jobs and Redis are left running: the same command "
+                             "again adopts them)") from exc
+        finally:
+            self.progress.close()
+        if not self.running:
+            self.services.stop_all()
+            write_state(self.out, redis_url=None)
+        return self.outcome
+
+    def _schedule(self, plans: dict[str, str]) -> None:
+        from muzero_research.experiment_command import finish, is_finished
+
         jobs = self.services.jobs()
         adopted: set[str] = set()
         for spec in self.specs:
             run = run_key(spec, self.runs_root)
-            if plan(spec) == "finished":
+            if plans[spec.key] == "finished":
                 self.outcome.skipped.append(spec)
                 self.progress.states[spec.key] = DONE
                 self.progress.advance(spec.key, spec.total_steps)
@@ -354,39 +403,37 @@ class SwarmGrid:
         if self.outcome.skipped:
             self.progress.say(f"{len(self.outcome.skipped)} of {len(self.specs)} runs already "
                               "finished: skipped")
-        try:
-            while self.pending or self.running:
-                while self.pending and len(self.running) < self.options.parallel:
-                    spec, run = self.pending.pop(0)
-                    self._start(spec, run)
-                time.sleep(POLL_S)
+        failures = 0
+        while self.pending or self.running:
+            while self.pending and len(self.running) < self.options.parallel:
+                spec, run = self.pending.pop(0)
+                self._start(spec, run)
+            time.sleep(POLL_S)
+            try:
                 self._poll()
-        except KeyboardInterrupt:
-            self.outcome.interrupted = True
-            self.progress.say(f"interrupted: stopping {len(self.running)} jobs (each writes a checkpoint "
-                              "and sends its folder back; run the same command again to continue)")
-            self._stop_all()
-        finally:
-            self.progress.close()
-        if not self.running:
-            self.services.stop_all()
-            write_state(self.out, redis_url=None)
-        return self.outcome
+                failures = 0
+            except (SwarmError, redis.RedisError) as exc:
+                failures += 1  # a manager or Redis busy for a moment: the next poll tries again
+                if failures >= POLL_FAILURES:
+                    raise SwarmError(f"{failures} polls in a row failed, the last: {exc}") from exc
+                self.progress.say(f"the Swarm or the grid's Redis did not answer ({exc}): trying again")
 
     def _register(self, spec: RunSpec, run: str) -> None:
-        from muzero_research.experiment_command import _prepare_fresh, plan
+        from muzero_research.experiment_command import plan
 
         if plan(spec) == "fresh":
-            _prepare_fresh(spec)  # the seed<S>.yaml beside the folder, as the local mode writes it
+            prepare_fresh(spec.run_dir, spec.config)  # seed<S>.yaml beside the folder, as locally
             snapshot = None
         else:
             snapshot = _local_snapshot(spec)
-        config_yaml = spec.run_dir.with_suffix(".yaml").read_text()
-        self.store.register(run, config_yaml, spec.total_steps, snapshot)
+        self.store.register(run, _config_yaml(spec), spec.total_steps, snapshot)
         self.progress.advance(spec.key, snapshot[0] if snapshot else 0)
 
     def _start(self, spec: RunSpec, run: str, why: str = "") -> None:
         attempt = self.store.new_attempt(run)
+        if not attempt:  # its outcome came in after the last look: collected at the next poll
+            self.running[run] = _Job(spec, run, self.store.record(run).attempt, "")
+            return
         self.attempts[run] = self.attempts.get(run, 0) + 1
         service = self.services.start_job(run, attempt)
         self.running[run] = _Job(spec, run, attempt, service)
@@ -396,7 +443,8 @@ class SwarmGrid:
 
     def _poll(self) -> None:
         jobs = list(self.running.values())
-        tasks = self.services.tasks([j.service for j in jobs])
+        # the tasks first, then the store: a task that has ended pushed its outcome before
+        tasks = self.services.tasks([j.service for j in jobs if j.service])
         nodes = self.services.nodes()
         records = self.store.records([j.run for j in jobs])
         for job in jobs:
@@ -417,21 +465,33 @@ class SwarmGrid:
                 logs = self.services.logs(job.service)
                 self._retry(job, f"its task {state} without an outcome ({error})"
                             + (f"; the end of its log:\n{logs}" if logs else ""))
+            elif state in ("new", "pending", "assigned"):
+                since = self.pending_since.setdefault(job.service, time.monotonic())
+                if time.monotonic() - since > PLACEMENT_WAIT_S and job.node != "?":
+                    job.node = "?"  # said once
+                    why = task["Status"].get("Err") or task["Status"].get("Message") or state
+                    self.progress.say(f"{job.spec.key}: its job is not placed after "
+                                      f"{PLACEMENT_WAIT_S:.0f} s ({why}); --constraint is "
+                                      f"{self.options.constraint!r}")
             elif state == "running" and record.state == grid_store.RUNNING and job.node != host:
                 job.node = host
                 self.progress.change(job.spec.key, RUNNING, f"running {job.spec.key} on {host} "
                                      f"(attempt {job.attempt})")
 
     def _retry(self, job: _Job, why: str) -> None:
-        from muzero_research.experiment_command import fail
-
         self.running.pop(job.run)
         self.services.remove(job.service)
+        self._again(job, f"; attempt {job.attempt} ended: {why}", why)
+
+    def _again(self, job: _Job, line: str, why: str) -> None:
+        """A new attempt at the run, up to MAX_ATTEMPTS (then it has failed)."""
+        from muzero_research.experiment_command import fail
+
         if self.attempts.get(job.run, 1) >= MAX_ATTEMPTS:
             fail(self.outcome, self.progress, job.spec, why,
                  f"FAILED {job.spec.key}: {why}, after {MAX_ATTEMPTS} attempts")
             return
-        self._start(job.spec, job.run, f"; attempt {job.attempt} ended: {why}")
+        self._start(job.spec, job.run, line)
 
     def _ended(self, job: _Job, record: grid_store.RunRecord) -> None:
         """The job's outcome reached the store: its folder into OUT/runs, the run counted once."""
@@ -447,38 +507,45 @@ class SwarmGrid:
         wall = time.monotonic() - job.started
         if record.state == grid_store.FINISHED and is_finished(job.spec):
             finish(self.outcome, self.progress, job.spec, wall, where)
+        elif record.state == grid_store.STOPPED and not self.outcome.interrupted:
+            # stopped, but not by this grid (a node drained, its engine restarted): again
+            self._again(job, f"; attempt {job.attempt}{where} was {record.detail}", record.detail)
         elif record.state == grid_store.STOPPED:
             self.progress.change(job.spec.key, QUEUED, f"stopped {job.spec.key}{where} at step "
                                  f"{checkpoint_step(job.spec.run_dir)}: its folder is back, to resume")
         else:
             log_path = job.spec.run_dir / "train.log"
-            first = record.detail.splitlines()[0] if record.detail else record.state
+            first = (record.detail.splitlines()[0] if record.detail
+                     else f"{record.state} at step {record.step}")
             fail(self.outcome, self.progress, job.spec, f"{first}; log {log_path}",
-                 f"FAILED {job.spec.key}{where}: {record.detail}")
+                 f"FAILED {job.spec.key}{where}: {record.detail or first}")
 
     def _stop_all(self) -> None:
         jobs = list(self.running.values())
-        self.services.remove(*(j.service for j in jobs))  # each job gets SIGTERM: a checkpoint
+        self.services.remove(*(j.service for j in jobs if j.service))  # SIGTERM each: a checkpoint
         deadline = time.monotonic() + STOP_GRACE_S + 30
         while self.running and time.monotonic() < deadline:
             time.sleep(POLL_S)
             records = self.store.records(list(self.running))
+            now = self.store.now()
             for job in list(self.running.values()):
                 record = records[job.run]
                 if record.attempt == job.attempt and record.state in grid_store.FINAL_STATES:
                     self._ended(_Job(job.spec, job.run, job.attempt, ""), record)
-                elif time.time() - record.updated > SILENT_S:
-                    # gone without a word (its node lost too): the last snapshot stays in Redis
-                    # only, so it comes here as well
+                elif now - record.updated > SILENT_S:
+                    # gone without a word (its node lost too): its last snapshot comes here
                     self.running.pop(job.run)
                     blob = self.store.snapshot(job.run)
                     if blob:
                         run_snapshot.unpack(blob, job.spec.run_dir)
+        if self.running:
+            self.progress.say(f"{len(self.running)} jobs still stopping after {STOP_GRACE_S + 30} s: "
+                              "they and the grid's Redis are left; the same command again adopts them")
 
 
 def run_swarm_grid(specs: list[RunSpec], runs_root: Path, out: Path, options: SwarmOptions,
-                   quiet: bool = False) -> Any:
-    """The grid on the Swarm; returns experiment_command's GridOutcome."""
+                   quiet: bool = False) -> GridOutcome:
+    """The grid on the Swarm."""
     if options.parallel < 1:
         raise ConfigError("--parallel must be at least 1")
     return SwarmGrid(specs, runs_root, out, options, quiet).run()

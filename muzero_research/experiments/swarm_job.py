@@ -84,7 +84,7 @@ def main(argv: list[str] | None = None) -> int:
         log.info("%s: attempt %d is no longer the run's (or the run is over): nothing to do",
                  args.run, args.attempt)
         return 0
-    config_text, _ = store.config(args.run)
+    config_text = store.config(args.run)
     run_dir = Path(args.root) / args.run
     config_file = run_dir.with_suffix(".yaml")
     config_file.parent.mkdir(parents=True, exist_ok=True)
