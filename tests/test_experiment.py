@@ -146,6 +146,18 @@ def test_grid_writes_the_papers_layout_table_and_figures(grid: tuple[Path, Path,
         assert f"(figures/{name}.png)" not in report
 
 
+def test_status_lists_each_runs_state_and_the_summary(grid: tuple[Path, Path, dict]) -> None:
+    grid_file, out, _ = grid
+    done = muzero("experiment", str(grid_file), "--out", str(out), "--seeds", "3", "--status")
+    assert done.returncode == 0, done.stderr
+    lines = done.stdout.strip().splitlines()
+    assert lines[-1] == "4 done, 0 running, 2 queued, 0 unfinished"
+    states = dict(line.rsplit(": ", 1) for line in lines[:-1])
+    assert states == {f"{g}/CartPole-v1/lr{t} seed {s}": ("done" if s < 2 else "queued")
+                      for g, t in (("default", "0.0"), ("hybrid", "1.0")) for s in range(3)}
+    assert not run_dir(out, "default", "0.0", 2).exists()  # --status starts nothing
+
+
 def test_the_report_names_the_code_that_made_its_runs(grid: tuple[Path, Path, dict], tmp_path: Path) -> None:
     _, out, _ = grid
     commit = code_commit()
