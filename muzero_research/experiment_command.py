@@ -79,7 +79,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
                         help="print each run's state (and, for a Swarm grid, its node and attempt) "
                         "and the summary, then exit: nothing is started")
     swarm = parser.add_argument_group(
-        "on a Docker Swarm", "each run a Swarm job (replicated-job) of the project image on the workers, "
+        "on a Docker Swarm", "each run a Swarm service of one task of the project image on the workers, "
         "driven from the manager that DOCKER_HOST names; the finished runs' folders come back into "
         "OUT as the local mode writes them (deploy/README.md, 'Experiment grids on a Swarm')")
     swarm.add_argument("--swarm", action="store_true", help="run the grid's runs as Swarm jobs")

@@ -383,7 +383,9 @@ def test_a_grid_on_the_swarm_gives_the_local_files_and_survives_losing_a_worker(
     assert grid_leftovers(swarm.manager) == []
     survivor = next(w for w in swarm.workers if w is not victim)
     wait_until(lambda: not survivor.docker("ps", "-aq", "--filter", "label=com.docker.swarm.service.name")
-               .stdout.split(), 60, "the grid's containers gone from the other worker", interval=1)
+               .stdout.split(), 60, "the grid's containers gone from the other worker", interval=1,
+               problem=lambda: survivor.docker("ps", "-a", "--format", "{{.Names}} {{.Status}}").stdout
+               + survivor.docker("info", "--format", "{{json .Swarm}}").stdout)
     # a second invocation finds every run finished in OUT: nothing runs again
     again = subprocess.run(command, env=env, capture_output=True, text=True, timeout=300)
     assert again.returncode == 0, again.stderr

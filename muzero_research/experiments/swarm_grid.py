@@ -6,7 +6,7 @@ a grid it creates, all labelled `muzero.grid=<id>`:
 - an overlay network `mzg-<id>`, and on it the grid's Redis (`mzg-<id>-redis`, on a manager, its
   AOF on a volume there, its port published on that node only) which holds each run's config,
   state and last snapshot (grid_store);
-- per run and attempt, a replicated job (`mzg-<id>-<run>-a<N>`) of the project image running
+- per run and attempt, a one-task service (`mzg-<id>-<run>-a<N>`) of the project image running
   swarm_job: the run's own `muzero train` command and seed, placed on the workers by Swarm, at
   most --parallel at once.
 
@@ -202,8 +202,11 @@ class GridServices:
         name = self.job_name(run, attempt)
         self.docker(
             # the image as the nodes have it: a registry is asked only where a node must pull it
-            "service", "create", "--detach", "--no-resolve-image", "--name", name, "--mode", "replicated-job",
-            "--restart-condition", "none",  # a new attempt is this process's decision, fenced in Redis
+            # one replica that Swarm never restarts (a new attempt is this process's decision, fenced
+            # in Redis); not --mode replicated-job, whose containers Docker 20.10 leaves on the
+            # workers after `service rm` (moby issues 42789, 44312): a replicated service's go
+            "service", "create", "--detach", "--no-resolve-image", "--name", name, "--mode", "replicated",
+            "--replicas", "1", "--restart-condition", "none",
             "--label", f"{LABEL}={self.id}", "--label", f"{LABEL}.run={run}",
             "--label", f"{LABEL}.attempt={attempt}", "--network", self.network, "--endpoint-mode", "dnsrr",
             "--constraint", self.options.constraint, "--init", "--no-healthcheck",
