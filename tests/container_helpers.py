@@ -11,6 +11,7 @@ import shutil
 import signal
 import subprocess
 import sys
+import threading
 import time
 import urllib.parse
 import urllib.request
@@ -222,24 +223,49 @@ class ImageBuild:
     """`muzero images`, the project's own command, building (or keeping) every image in a
     process of its own. The suite starts it as soon as the tests are collected, where an engine
     already answers, so that it builds while the process tests run (minutes of mostly one core
-    and the disk); the container tests, run last, wait for it."""
-    process: subprocess.Popen
-    env_file: Path
-    log_path: Path
+    and the disk); the container tests, run last, wait for it. Under xdist the controller owns
+    it and a worker waits on its folder: the exit status, the log and the variables are files."""
+    folder: Path
+    process: subprocess.Popen | None = None  # None: another pytest process owns the build
+
+    @property
+    def env_file(self) -> Path:
+        return self.folder / "images.env"
+
+    @property
+    def log_path(self) -> Path:
+        return self.folder / "images.log"
+
+    @property
+    def status_file(self) -> Path:
+        return self.folder / "exit-status"
 
     @classmethod
     def start(cls, folder: Path) -> ImageBuild:
         folder.mkdir(parents=True, exist_ok=True)
-        env_file, log_path = folder / "images.env", folder / "images.log"
+        build = cls(folder)
         # the debootstraps and the wheelhouse at nice 10, below the tests (the Dockerfile's steps
         # run in the engine's containers, at its priority); in pytest's process group, so that
         # whatever stops the suite's group stops the build too
         command = ["nice", "-n", "10", sys.executable, "-m", "muzero_cli.main", "images", "--env-file",
-                   str(env_file)]
-        with open(log_path, "wb") as log:
-            process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
-                                       stdin=subprocess.DEVNULL)
-        return cls(process, env_file, log_path)
+                   str(build.env_file)]
+        with open(build.log_path, "wb") as log:
+            build.process = subprocess.Popen(command, stdout=log, stderr=subprocess.STDOUT,
+                                             stdin=subprocess.DEVNULL)
+        threading.Thread(target=build._record_exit, daemon=True, name="muzero-images").start()
+        return build
+
+    @classmethod
+    def started_in(cls, folder: Path) -> ImageBuild | None:
+        """The build another pytest process started in `folder`, if it did."""
+        return cls(folder) if (folder / "images.log").is_file() else None
+
+    def _record_exit(self) -> None:
+        assert self.process is not None
+        code = self.process.wait()
+        partial = self.status_file.with_suffix(".partial")
+        partial.write_text(str(code))
+        partial.rename(self.status_file)  # whole or absent for a reader
 
     def output(self) -> str:
         return self.log_path.read_text(errors="replace")
@@ -248,16 +274,17 @@ class ImageBuild:
         """Wait for the build (at most `timeout` from now); the image variables it wrote, each
         image on the engine."""
         waited = time.monotonic()
-        try:
-            self.process.wait(timeout=timeout)
-        except subprocess.TimeoutExpired:
-            self.stop()
-            raise AssertionError(f"muzero images ran over {timeout:.0f} s more:\n"
-                                 f"{self.output()[-3000:]}") from None
+        while not self.status_file.is_file():
+            if time.monotonic() - waited > timeout:
+                self.stop()
+                raise AssertionError(f"muzero images ran over {timeout:.0f} s more:\n"
+                                     f"{self.output()[-3000:]}")
+            time.sleep(1)
+        code = int(self.status_file.read_text())
         output = self.output()
-        if self.process.returncode != 0 and "need root" in output:
+        if code != 0 and "need root" in output:
             pytest.skip(f"the offline images are not built and cannot be here: {output.strip()[-500:]}")
-        assert self.process.returncode == 0, output[-3000:]
+        assert code == 0, output[-3000:]
         print(f"containers: waited {time.monotonic() - waited:.0f} s for muzero images: {output[-1500:]}",
               flush=True)
         variables = dict(line.split("=", 1) for line in self.env_file.read_text().split())
@@ -268,5 +295,6 @@ class ImageBuild:
 
     def stop(self) -> None:
         """Ctrl-C first, so that it removes its working folders (debootstrap's file systems),
-        then SIGKILL if it is still there a minute later."""
-        stop_process(self.process, signal.SIGINT)
+        then SIGKILL if it is still there a minute later; a build of another process is its own."""
+        if self.process is not None:
+            stop_process(self.process, signal.SIGINT)

@@ -36,7 +36,8 @@ from container_helpers import (
 )
 
 # the container tier: image builds and a compose stack on a Docker engine
-pytestmark = pytest.mark.slow
+# the host's engine, its networks and firewall: under xdist one worker runs every such test
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("host")]
 
 BIN = Path(sys.executable).parent
 ACTORS = 8

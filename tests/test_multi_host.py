@@ -26,7 +26,8 @@ from services.launcher import ACTOR_SUMMARY
 from services.runtime.grpc_runtime import Security
 from services.runtime.ports import free_port
 
-pytestmark = pytest.mark.slow  # long multi-process: services across three network-namespace hosts
+# long multi-process: services across three network-namespace hosts, one xdist worker for all such
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("host")]
 
 TOKEN = "multi-host-token-3f9c"
 REDIS_PASSWORD = "multi-host-redis-7a21"

@@ -5,7 +5,11 @@ from __future__ import annotations
 
 import subprocess
 
+import pytest
 from netns_hosts import PREFIX, Host, HostNetwork, alive, ip, kill_all, links_named, skip_without_namespaces
+
+# its namespaces and links are named like the multi-host and Swarm tests': under xdist, one worker
+pytestmark = pytest.mark.xdist_group("host")
 
 
 def stale_host(host: Host) -> subprocess.Popen:

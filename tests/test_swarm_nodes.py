@@ -26,7 +26,8 @@ from container_helpers import REPO, compose_env, docker, prometheus_query, wait_
 from netns_hosts import skip_without_namespaces
 from swarm_nodes import NodeEngine, SwarmNodes
 
-pytestmark = pytest.mark.slow  # the container tier: a three-node Swarm in network namespaces
+# the container tier: a three-node Swarm in network namespaces, one xdist worker for all such
+pytestmark = [pytest.mark.slow, pytest.mark.xdist_group("host")]
 
 STACK = "mz"
 ACTORS = 8
