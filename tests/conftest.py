@@ -3,6 +3,10 @@ that the container tests share, the images built while the other tests run."""
 
 from __future__ import annotations
 
+# first, before any helper imports grpc: it turns gRPC's fork support off (services/__init__.py)
+import services  # noqa: F401
+
+# isort: split
 import shutil
 import tempfile
 from pathlib import Path
