@@ -56,8 +56,7 @@ def start_build(config: pytest.Config, folder: Path) -> None:
         config.stash[IMAGE_BUILD] = ImageBuild.start(folder)
     except OSError as exc:  # the fixture (or a worker's) says so, with the reason
         print(f"conftest: muzero images did not start: {exc}")
-        (folder / "images.log").write_text(f"muzero images did not start: {exc}\n")
-        (folder / "exit-status").write_text("127")
+        ImageBuild.not_started(folder, str(exc))
 
 
 def shared_build_folder(config: pytest.Config) -> Path | None:
@@ -84,7 +83,10 @@ def pytest_collection_modifyitems(session: pytest.Session, config: pytest.Config
             (shared / "wanted").touch()
         return
     if engine_answers():
-        start_build(config, Path(tempfile.mkdtemp(prefix="muzero-test-images-")))
+        folder = Path(tempfile.mkdtemp(prefix="muzero-test-images-"))
+        start_build(config, folder)
+        if IMAGE_BUILD not in config.stash:  # no worker reads it: the fixture builds elsewhere
+            shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.hookimpl(optionalhook=True)
@@ -101,13 +103,10 @@ def pytest_xdist_node_collection_finished(node, ids) -> None:
     any test is scheduled, so a worker's fixture finds it started or knows it was not)."""
     config = node.config
     folder = config.stash.get(SHARED_BUILD, None)
-    if (folder is None or IMAGE_BUILD in config.stash or not (folder / "wanted").is_file()
-            or (folder / "no-engine").is_file()):
+    if folder is None or IMAGE_BUILD in config.stash or not (folder / "wanted").is_file():
         return
-    if engine_answers():
+    if engine_answers():  # else the worker with the container tests starts both of its own
         start_build(config, folder)
-    else:
-        (folder / "no-engine").touch()
 
 
 def pytest_unconfigure(config: pytest.Config) -> None:

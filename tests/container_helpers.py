@@ -258,7 +258,15 @@ class ImageBuild:
     @classmethod
     def started_in(cls, folder: Path) -> ImageBuild | None:
         """The build another pytest process started in `folder`, if it did."""
-        return cls(folder) if (folder / "images.log").is_file() else None
+        build = cls(folder)
+        return build if build.log_path.is_file() else None
+
+    @classmethod
+    def not_started(cls, folder: Path, why: str) -> None:
+        """A build that could not start, as a waiting worker reads it: a log saying why, a status."""
+        build = cls(folder)
+        build.log_path.write_text(f"muzero images did not start: {why}\n")
+        build.status_file.write_text("127")
 
     def _record_exit(self) -> None:
         assert self.process is not None
